@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Install the system libraries that offscreen rendering needs (EGL + Mesa), only when missing.
+set -euo pipefail
+need=()
+ldconfig -p 2>/dev/null | grep -q 'libEGL.so.1 ' || need+=(libegl1)
+ldconfig -p 2>/dev/null | grep -q 'libEGL_mesa.so.0 ' || need+=(libegl-mesa0)
+ldconfig -p 2>/dev/null | grep -q 'libGL.so.1 ' || need+=(libgl1)
+[ -e /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so ] || [ -e /usr/lib/aarch64-linux-gnu/dri/swrast_dri.so ] \
+  || ls /usr/lib/*/dri/*swrast* >/dev/null 2>&1 || need+=(libgl1-mesa-dri)
+if [ ${#need[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "setup: installing system libraries: ${need[*]}"
+if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}"
+elif command -v sudo >/dev/null && command -v apt-get >/dev/null; then
+  sudo apt-get update -qq
+  sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}"
+else
+  echo "setup: please install ${need[*]} (EGL/Mesa for offscreen rendering) with your system's package manager" >&2
+  exit 1
+fi

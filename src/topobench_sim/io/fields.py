@@ -1,0 +1,120 @@
+"""Typed access to parsed JSON/YAML objects, failing with one line that names the file and field."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from topobench_sim.errors import InputError
+
+_MISSING = object()
+
+
+def load_json(path: Path) -> Any:
+    """Parse a JSON file, turning a missing file or a syntax error into one line."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found", "check the path")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(path, f"not valid JSON: {exc}", "fix the syntax") from None
+
+
+class Fields:
+    """A view of one JSON object; `where` names it inside the file (e.g. 'line 3')."""
+
+    def __init__(self, data: Any, file: str | Path, where: str = "") -> None:
+        self.file = str(file)
+        self.where = where
+        if not isinstance(data, dict):
+            raise InputError(self.file, f"{self._at()}expected a JSON object, got {type(data).__name__}")
+        self.data = data
+
+    def _at(self, key: str | None = None) -> str:
+        parts = [p for p in (self.where, f"field '{key}'" if key else "") if p]
+        return ", ".join(parts) + ": " if parts else ""
+
+    def error(self, key: str | None, what: str, fix: str = "") -> InputError:
+        """An InputError located at `key` of this object."""
+        return InputError(self.file, f"{self._at(key)}{what}", fix)
+
+    def reject_unknown(self, allowed: set[str] | frozenset[str]) -> None:
+        """Unknown keys are errors: a typo must never be silently ignored."""
+        unknown = sorted(set(self.data) - set(allowed))
+        if unknown:
+            raise self.error(unknown[0], "unknown field", f"allowed: {', '.join(sorted(allowed))}")
+
+    def raw(self, key: str, default: Any = _MISSING) -> Any:
+        """The value under `key`, or `default`; missing without default is an error."""
+        if key not in self.data:
+            if default is _MISSING:
+                raise self.error(key, "missing", "add it")
+            return default
+        return self.data[key]
+
+    def str(self, key: str, default: Any = _MISSING) -> str:
+        """A non-empty string field."""
+        value = self.raw(key, default)
+        if value is default and default is not _MISSING:
+            return value
+        if not isinstance(value, str) or not value:
+            raise self.error(key, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def int(self, key: str, default: Any = _MISSING, minimum: int | None = None) -> int:
+        """An integer field (booleans refused)."""
+        value = self.raw(key, default)
+        if value is default and default is not _MISSING:
+            return value
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(key, f"expected an integer, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise self.error(key, f"must be at least {minimum}, got {value}")
+        return value
+
+    def float(self, key: str, default: Any = _MISSING, minimum: float | None = None,
+              maximum: float | None = None, nullable: bool = False) -> float | None:
+        """A finite number field, optionally bounded; `nullable` accepts JSON null."""
+        value = self.raw(key, default)
+        if value is default and default is not _MISSING:
+            return value
+        if value is None and nullable:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise self.error(key, f"expected a finite number, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise self.error(key, f"must be at least {minimum}, got {value}")
+        if maximum is not None and value > maximum:
+            raise self.error(key, f"must be at most {maximum}, got {value}")
+        return float(value)
+
+    def obj(self, key: str, default: Any = _MISSING) -> "Fields":
+        """A nested object field."""
+        value = self.raw(key, default)
+        where = f"{self.where}, field '{key}'" if self.where else f"field '{key}'"
+        return Fields(value, self.file, where)
+
+    def list(self, key: str, default: Any = _MISSING) -> list:
+        """A list field."""
+        value = self.raw(key, default)
+        if not isinstance(value, list):
+            raise self.error(key, f"expected a list, got {type(value).__name__}")
+        return value
+
+    def choice(self, key: str, choices: tuple[str, ...] | list[str], default: Any = _MISSING) -> str:
+        """A string field that must be one of `choices`."""
+        value = self.raw(key, default)
+        if value not in choices:
+            raise self.error(key, f"unknown value {value!r}", f"use one of {', '.join(choices)}")
+        return value
+
+    def schema(self, key: str, supported: int) -> int:
+        """Check a schema version field: newer files are refused rather than guessed at."""
+        version = self.int(key)
+        if version != supported:
+            raise self.error(key, f"schema version {version} is not supported",
+                             f"this topobench reads version {supported}; upgrade or regenerate the file")
+        return version

@@ -1,0 +1,168 @@
+"""Split folders: `split.json`, `cases.jsonl`, `traversals/`, `descriptors/` (DESIGN §2)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, fields
+from pathlib import Path
+
+from topobench_sim.errors import InputError
+from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
+from topobench_sim.io.fields import Fields, load_json
+from topobench_sim.io.traversal import read_frames
+from topobench_sim.records import (CASE_TYPES, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case,
+                                   SeqRef, Split, SplitParams)
+
+_PARAM_NAMES = tuple(f.name for f in fields(SplitParams))
+_SPLIT_KEYS = frozenset(_PARAM_NAMES) | {"recipe"}
+_CASE_KEYS = frozenset(f.name for f in fields(Case))
+
+
+def params_from_json(f: Fields) -> SplitParams:
+    """Validate split parameters; unknown keys are errors."""
+    f.schema("schema_version", SPLIT_SCHEMA)
+    d = SplitParams.__dataclass_fields__
+    return SplitParams(
+        name=f.str("name"), model=f.str("model"), seed=f.int("seed"),
+        L=f.int("L", d["L"].default, minimum=1),
+        d=f.float("d", d["d"].default, minimum=0.0),
+        alpha=f.float("alpha", d["alpha"].default, minimum=0.0),
+        tau_a=f.float("tau_a", d["tau_a"].default),
+        la=f.int("la", d["la"].default, minimum=1),
+        halo=f.float("halo", d["halo"].default, minimum=0.0),
+        gt_radius=f.float("gt_radius", d["gt_radius"].default, minimum=0.0),
+        gt_heading_deg=f.float("gt_heading_deg", d["gt_heading_deg"].default, minimum=0.0, maximum=180.0),
+        val_share=f.float("val_share", d["val_share"].default, minimum=0.0, maximum=1.0),
+    )
+
+
+def _seq(f: Fields, key: str, frame_counts: dict[str, int] | None) -> SeqRef:
+    s = f.obj(key)
+    s.reject_unknown({"traversal", "frames"})
+    name = s.str("traversal")
+    frames = s.list("frames")
+    for i in frames:
+        if isinstance(i, bool) or not isinstance(i, int) or i < 0:
+            raise s.error("frames", f"expected row indices (integers ≥ 0), got {i!r}")
+    if frame_counts is not None and frames:
+        if name not in frame_counts:
+            raise s.error("traversal", f"traversal {name!r} is not in the split's traversals/ folder")
+        if max(frames) >= frame_counts[name]:
+            raise s.error("frames", f"row {max(frames)} is past the end of {name} ({frame_counts[name]} frames)")
+    return SeqRef(traversal=name, frames=tuple(frames))
+
+
+def case_from_json(data: object, file: str | Path, where: str,
+                   frame_counts: dict[str, int] | None = None) -> Case:
+    """Validate one case; `frame_counts` (traversal → number of frames) checks the row indices."""
+    f = Fields(data, file, where)
+    f.reject_unknown(_CASE_KEYS)
+    ctype = f.choice("type", CASE_TYPES)
+    variant = f.choice("variant", VARIANTS)
+    mp, inter, test = (_seq(f, k, frame_counts) for k in ("map", "intermediate", "test"))
+    if not mp.frames:
+        raise f.error("map", "the map has no keyframes")
+    if not test.frames:
+        raise f.error("test", "the test sequence has no keyframes")
+    if variant == "kidnapped" and inter.frames:
+        raise f.error("intermediate", "a kidnapped case has no intermediate keyframes", "empty it or use variant 'loop'")
+    n_map = len(mp.frames) + len(inter.frames)
+    gt_raw = f.list("gt")
+    if len(gt_raw) != len(test.frames):
+        raise f.error("gt", f"{len(gt_raw)} lists for {len(test.frames)} test keyframes", "one list per test keyframe")
+    gt: list[tuple[int, ...]] = []
+    for members in gt_raw:
+        if not isinstance(members, list) or any(
+                isinstance(j, bool) or not isinstance(j, int) or not 0 <= j < n_map for j in members):
+            raise f.error("gt", f"{members!r} is not a list of map indices in [0, {n_map})")
+        gt.append(tuple(members))
+    revisit = ctype in REVISIT_TYPES
+    if revisit != bool(gt[-1]):
+        raise f.error("type", f"type {ctype} but the last test keyframe has "
+                      f"{'no' if not gt[-1] else 'a'} ground-truth match",
+                      "A+P and P.O. are revisits; A.O. is novel")
+    route = f.list("route_to_gt")
+    if revisit and len(route) != n_map:
+        raise f.error("route_to_gt", f"{len(route)} distances for {n_map} map indices", "one per map index")
+    if not revisit and route:
+        raise f.error("route_to_gt", "must be empty for a novel case")
+    for r in route:
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not r >= 0:
+            raise f.error("route_to_gt", f"{r!r} is not a distance ≥ 0")
+    distractor = f.raw("distractor")
+    if distractor is not None and (isinstance(distractor, bool) or not isinstance(distractor, int)
+                                   or not 0 <= distractor < n_map):
+        raise f.error("distractor", f"{distractor!r} is not a map index in [0, {n_map}) or null")
+    return Case(id=f.str("id"), env=f.str("env"), type=ctype, variant=variant, role=f.choice("role", ROLES),
+                map=mp, intermediate=inter, test=test, gt=tuple(gt),
+                route_to_gt=tuple(float(r) for r in route),
+                s_plus=f.float("s_plus", nullable=True), s_minus=f.float("s_minus", nullable=True),
+                ratio=f.float("ratio", nullable=True), distractor=distractor)
+
+
+def case_to_json(case: Case) -> dict:
+    """The JSON object of one case, fields in DESIGN order."""
+    d = asdict(case)
+    for key in ("map", "intermediate", "test"):
+        d[key]["frames"] = list(d[key]["frames"])
+    d["gt"] = [list(g) for g in case.gt]
+    d["route_to_gt"] = list(case.route_to_gt)
+    return d
+
+
+def read_cases(path: Path, frame_counts: dict[str, int] | None = None) -> tuple[Case, ...]:
+    """Read cases.jsonl; ids must be unique."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found", "a split folder needs cases.jsonl")
+    cases: list[Case] = []
+    seen: set[str] = set()
+    for line_no, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            data = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise InputError(path, f"line {line_no}: not valid JSON: {exc.msg}") from None
+        case = case_from_json(data, path, f"line {line_no}", frame_counts)
+        if case.id in seen:
+            raise InputError(path, f"line {line_no}, field 'id': duplicate case id {case.id!r}")
+        seen.add(case.id)
+        cases.append(case)
+    if not cases:
+        raise InputError(path, "no cases", "a split needs at least one case")
+    return tuple(cases)
+
+
+def traversal_frame_counts(split_dir: Path) -> dict[str, int]:
+    """Number of frames of every traversal stored in a split."""
+    root = Path(split_dir) / "traversals"
+    if not root.is_dir():
+        return {}
+    return {p.name: len(read_frames(p / "frames.csv", check_images=False))
+            for p in sorted(root.iterdir()) if p.is_dir()}
+
+
+def read_split(split_dir: Path) -> Split:
+    """Read a split folder and check every case against its traversals."""
+    split_dir = Path(split_dir)
+    if not split_dir.is_dir():
+        raise InputError(split_dir, "split folder not found", "check the path")
+    f = Fields(load_json(split_dir / "split.json"), split_dir / "split.json")
+    f.reject_unknown(_SPLIT_KEYS)
+    params = params_from_json(f)
+    recipe = f.raw("recipe", {})
+    if not isinstance(recipe, dict):
+        raise f.error("recipe", "expected an object")
+    cases = read_cases(split_dir / "cases.jsonl", traversal_frame_counts(split_dir))
+    return Split(params=params, cases=cases, recipe=recipe)
+
+
+def write_split_files(split: Split, split_dir: Path) -> None:
+    """Write split.json and cases.jsonl into `split_dir` (traversals and descriptors are written by their makers)."""
+    split_dir = Path(split_dir)
+    params = asdict(split.params)
+    doc = {"schema_version": params.pop("schema_version"), **params, "recipe": split.recipe}
+    write_json_atomic(split_dir / "split.json", doc)
+    lines = [json.dumps(case_to_json(c), allow_nan=False) for c in split.cases]
+    write_text_atomic(split_dir / "cases.jsonl", "\n".join(lines) + "\n")

@@ -1,0 +1,130 @@
+"""The records every stage exchanges (DESIGN §2): frames, traversals, cases, splits.
+
+Plain frozen dataclasses with no I/O; reading and writing them lives in `topobench_sim.io`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+CASE_TYPES: tuple[str, ...] = ("A+P", "P.O.", "A.O.")
+REVISIT_TYPES: frozenset[str] = frozenset({"A+P", "P.O."})
+VARIANTS: tuple[str, ...] = ("loop", "kidnapped")
+ROLES: tuple[str, ...] = ("val", "test")
+
+TRAVERSAL_SCHEMA = 1
+SPLIT_SCHEMA = 1
+RESULTS_SCHEMA = 1
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One keyframe of a traversal: time, image path (relative to the traversal), pose, travelled distance."""
+
+    index: int
+    t: float
+    image: str
+    x: float
+    y: float
+    z: float
+    yaw: float
+    s: float
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole camera intrinsics in pixels."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+
+@dataclass(frozen=True)
+class TraversalMeta:
+    """What a traversal is: where, under which condition, from which source and licence."""
+
+    env: str
+    condition: str
+    intrinsics: Intrinsics
+    source: str
+    licence: str
+    schema_version: int = TRAVERSAL_SCHEMA
+
+
+@dataclass(frozen=True)
+class Traversal:
+    """A named sequence of frames through one environment."""
+
+    name: str
+    meta: TraversalMeta
+    frames: tuple[Frame, ...]
+
+
+@dataclass(frozen=True)
+class SeqRef:
+    """A subsequence of one traversal: row indices into its frames.csv."""
+
+    traversal: str
+    frames: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One benchmark case (one line of cases.jsonl). Map index k is the k-th keyframe of map + intermediate."""
+
+    id: str
+    env: str
+    type: str
+    variant: str
+    role: str
+    map: SeqRef
+    intermediate: SeqRef
+    test: SeqRef
+    gt: tuple[tuple[int, ...], ...]
+    route_to_gt: tuple[float, ...]
+    s_plus: float | None
+    s_minus: float | None
+    ratio: float | None
+    distractor: int | None
+
+    @property
+    def n_map(self) -> int:
+        """Number of map indices the mapper can answer with (map followed by intermediate)."""
+        return len(self.map.frames) + len(self.intermediate.frames)
+
+    @property
+    def is_revisit(self) -> bool:
+        """True when the last test keyframe shows a mapped place."""
+        return self.type in REVISIT_TYPES
+
+
+@dataclass(frozen=True)
+class SplitParams:
+    """The parameters of DESIGN §3 that a split fixes, with the reference release's defaults."""
+
+    name: str
+    model: str
+    seed: int
+    L: int = 10
+    d: float = 3.0
+    alpha: float = 0.9
+    tau_a: float = 0.35
+    la: int = 2
+    halo: float = 3.0
+    gt_radius: float = 1.5
+    gt_heading_deg: float = 90.0
+    val_share: float = 0.2
+    schema_version: int = SPLIT_SCHEMA
+
+
+@dataclass(frozen=True)
+class Split:
+    """A set of cases with the parameters they were made under."""
+
+    params: SplitParams
+    cases: tuple[Case, ...]
+    recipe: dict = field(default_factory=dict)

@@ -1,0 +1,1 @@
+"""Tables and plots of results (formatting only; figures come from `topobench_sim.scoring`)."""

@@ -1,0 +1,167 @@
+"""Make the small example split shipped in tests/data/example-split (run: python tests/data/make_example_split.py).
+
+A numerical stand-in for a rendered world, small enough to commit: a 60 m corridor mapped
+at 1 m spacing, whose keyframes 40–49 are near-copies (twins) of keyframes 10–19. A
+revisit traversal under changed lighting repeats the corridor; a side-branch traversal
+passes new places, some of which copy map places (the A.O. material). Descriptors are
+unit vectors (one per place, plus condition noise); cases are typed by `classify_case`;
+the shipped predictions come from a greedy matcher (the GM rule) over 101 thresholds.
+Every byte is a function of SEED.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import shutil
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from topobench_sim.ambiguity import assign_roles, classify_case
+from topobench_sim.io.descriptors import image_sha256, write_descriptors
+from topobench_sim.io.split import write_split_files
+from topobench_sim.io.traversal import write_traversal
+from topobench_sim.records import Case, Frame, Intrinsics, SeqRef, Split, SplitParams, Traversal, TraversalMeta
+from topobench_sim.scoring.outcomes import outcomes_from_predictions
+from topobench_sim.scoring.success import route_to_gt
+
+SEED = 7
+DIM = 32
+MODEL = "example-synthetic"
+L = 10
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _write_traversal(root: Path, name: str, xy: np.ndarray, desc: np.ndarray, condition: str) -> None:
+    folder = root / "traversals" / name
+    (folder / "images").mkdir(parents=True)
+    frames = []
+    s = 0.0
+    for i, (x, y) in enumerate(xy):
+        if i:
+            s += float(np.hypot(*(xy[i] - xy[i - 1])))
+        # A 32×24 swatch whose colours are read off the descriptor: enough to look at, not to match.
+        colours = ((desc[i, :12].reshape(4, 3) * 0.5 + 0.5).clip(0, 1) * 255).astype(np.uint8)
+        img = np.repeat(np.repeat(colours[None, :, :], 24, axis=0), 8, axis=1)
+        rel = f"images/{i:06d}.png"
+        cv2.imwrite(str(folder / rel), img)
+        frames.append(Frame(index=i, t=float(i), image=rel, x=float(x), y=float(y), z=1.2, yaw=0.0, s=round(s, 9)))
+    meta = TraversalMeta(env="corridor-example", condition=condition,
+                         intrinsics=Intrinsics(32, 24, 16.0, 16.0, 16.0, 12.0),
+                         source="tests/data/make_example_split.py", licence="CC0-1.0")
+    write_traversal(Traversal(name, meta, tuple(frames)), folder)
+    hashes = [image_sha256(folder / f.image) for f in frames]
+    write_descriptors(root, MODEL, name, desc, hashes)
+
+
+def greedy_predictions(sim: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """The GM rule over all thresholds: per test keyframe the best map keyframe (ties: lowest index)
+    is accepted when its similarity is strictly above τ, else the previous localization is kept."""
+    best = np.argmax(sim, axis=1)
+    score = sim[np.arange(len(best)), best]
+    pred = np.full(len(taus), -1)
+    for b, s in zip(best, score):
+        pred = np.where(s > taus, b, pred)
+    return pred
+
+
+def build(out: Path) -> None:
+    rng = np.random.default_rng(SEED)
+    n_map = 60
+    places = _unit(rng.normal(size=(n_map, DIM)))
+    places[40:50] = _unit(places[10:20] + 0.25 * rng.normal(size=(10, DIM)) / np.sqrt(DIM))
+    map_xy = np.stack([np.arange(n_map, dtype=float), np.zeros(n_map)], axis=1)
+    map_desc = _unit(places + 0.15 * rng.normal(size=places.shape) / np.sqrt(DIM))
+    rev_desc = _unit(places + 0.55 * rng.normal(size=places.shape) / np.sqrt(DIM))
+    # Side branch: 30 new places 20 m off the corridor; 20–29 copy map places 25–34.
+    n_side = 30
+    side_places = _unit(rng.normal(size=(n_side, DIM)))
+    side_places[20:30] = _unit(places[25:35] + 0.35 * rng.normal(size=(10, DIM)) / np.sqrt(DIM))
+    side_xy = np.stack([np.arange(n_side, dtype=float) + 15.0, np.full(n_side, 20.0)], axis=1)
+    side_desc = _unit(side_places + 0.55 * rng.normal(size=side_places.shape) / np.sqrt(DIM))
+
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    _write_traversal(out, "corridor-map", map_xy, map_desc, "day")
+    _write_traversal(out, "corridor-revisit", map_xy, rev_desc, "dusk")
+    _write_traversal(out, "corridor-side", side_xy, side_desc, "dusk")
+
+    params = SplitParams(name="example-split", model=MODEL, seed=SEED, L=L)
+    taus = np.linspace(0.0, 1.0, 101)
+    specs = []  # (test traversal, last test row, variant)
+    for end in (14, 17, 19, 44, 47, 49, 23, 26, 29, 33, 36, 52, 55, 58):
+        for variant in ("loop", "kidnapped"):
+            specs.append(("corridor-revisit", end, variant))
+    for end in (24, 27, 29, 12, 15):
+        for variant in ("loop", "kidnapped"):
+            specs.append(("corridor-side", end, variant))
+
+    desc = {"corridor-map": map_desc, "corridor-revisit": rev_desc, "corridor-side": side_desc}
+    xy = {"corridor-map": map_xy, "corridor-revisit": map_xy, "corridor-side": side_xy}
+    drafts = []
+    for test_trav, end, variant in specs:
+        test_rows = list(range(end - L + 1, end + 1))
+        inter_rows = list(range(max(0, test_rows[0] - 4), test_rows[0])) if variant == "loop" else []
+        map_rows = list(range(n_map))
+        prior_xy = np.concatenate([map_xy[map_rows], xy[test_trav][inter_rows]])
+        prior_desc = np.concatenate([map_desc[map_rows], desc[test_trav][inter_rows]])
+        test_xy = xy[test_trav][test_rows]
+        # Route distance on this straight corridor and its parallel branch is the Euclidean distance.
+        route = np.linalg.norm(prior_xy[:, None] - prior_xy[None], axis=2)
+        gap = np.linalg.norm(test_xy[:, None] - prior_xy[None], axis=2)
+        gt = [tuple(int(j) for j in np.flatnonzero(g <= params.gt_radius)) for g in gap]
+        sim = desc[test_trav][test_rows] @ prior_desc.T
+        m = classify_case(sim, gt, route, alpha=params.alpha, tau_a=params.tau_a, la=params.la, halo=params.halo)
+        if m.type is None:
+            continue
+        r2g = route_to_gt(route, gt[-1])
+        pred = greedy_predictions(sim, taus)
+        cid = f"{test_trav.split('-')[1]}-{end:02d}-{variant}"
+        drafts.append((cid, m, variant, map_rows, inter_rows, test_trav, test_rows, gt, r2g, pred))
+
+    roles = assign_roles([d[0] for d in drafts], [d[1].type for d in drafts],
+                         ["corridor-example"] * len(drafts), params.val_share, SEED)
+    cases = []
+    rows = []
+    for (cid, m, variant, map_rows, inter_rows, test_trav, test_rows, gt, r2g, pred), role in zip(drafts, roles):
+        cases.append(Case(id=cid, env="corridor-example", type=m.type, variant=variant, role=role,
+                          map=SeqRef("corridor-map", tuple(map_rows)),
+                          intermediate=SeqRef(test_trav, tuple(inter_rows)),
+                          test=SeqRef(test_trav, tuple(test_rows)), gt=tuple(gt),
+                          route_to_gt=tuple(round(float(r), 9) for r in r2g),
+                          s_plus=None if m.s_plus is None else round(m.s_plus, 9),
+                          s_minus=None if m.s_minus is None else round(m.s_minus, 9),
+                          ratio=None if m.ratio is None else round(m.ratio, 9), distractor=m.distractor))
+        rows += [(cid, f"{t:.2f}", int(p)) for t, p in zip(taus, pred)]
+    write_split_files(Split(params, tuple(cases), {"generator": "tests/data/make_example_split.py", "seed": SEED}), out)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["case_id", "tau", "prediction"])
+    w.writerows(rows)
+    (out / "predictions.csv").write_text(buf.getvalue(), encoding="utf-8")
+    # The same decisions as outcomes (what a mapper that scores itself would hand in).
+    pred = np.array([[p for _, _, p in rows[i * len(taus):(i + 1) * len(taus)]] for i in range(len(cases))])
+    outcomes = outcomes_from_predictions(cases, taus, pred, params.d)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["case_id", "type", "success", "role", "tau"])
+    for i, case in enumerate(cases):
+        w.writerows((case.id, case.type, int(ok), case.role, f"{t:.2f}") for t, ok in zip(taus, outcomes.success[i]))
+    (out / "outcomes.csv").write_text(buf.getvalue(), encoding="utf-8")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "example-split")
+    build(parser.parse_args().out)
+
+
+if __name__ == "__main__":
+    main()
