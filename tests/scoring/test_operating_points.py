@@ -72,3 +72,10 @@ def test_chosen_point_within_tolerance_is_never_worse_than_another_in_tolerance(
             pool = above if above.any() else inside
             assert pool[idx]
             assert abs(l_ao[idx] - rho) <= np.abs(l_ao[pool] - rho).min() + 1e-12
+
+
+def test_worked_example_of_docs_protocol():
+    taus = np.array([0.40, 0.55, 0.60, 0.65, 0.70, 0.75])
+    l_ao = np.array([0.50, 0.86, 0.88, 0.93, 1.00, 1.00])
+    assert taus[choose_ao_index(l_ao, 0.90)[0]] == 0.65
+    assert taus[choose_ao_index(l_ao, 0.99)[0]] == 0.70

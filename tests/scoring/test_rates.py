@@ -87,3 +87,10 @@ def test_bla_vectorised_over_thresholds_marks_undefined_rows_nan():
     values = bla(np.array([[1, 2, 3], [0, 0, 0]]), np.array([2, 4, 6]))
     assert values == pytest.approx([0.5, (0.5 / 3 * 0.5 / 5 * 0.5 / 7) ** (1 / 3)])
     assert np.isnan(bla(np.array([[1, 0, 3]]), np.array([2, 0, 6]))).all()
+
+
+def test_worked_example_of_docs_protocol():
+    fig = figures([1, 6, 5], [5, 8, 6])
+    assert round(fig.bla, 3) == 0.522
+    assert [tuple(round(x, 3) for x in fig.rates[t].ci) for t in ("A+P", "P.O.", "A.O.")] == [
+        (0.023, 0.629), (0.408, 0.944), (0.442, 0.981)]
