@@ -36,6 +36,95 @@ def _cmd_score(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_vpr_list(args: argparse.Namespace) -> int:
+    from topobench_sim.vpr.registry import available
+
+    rows = []
+    for name, spec in available().items():
+        try:
+            model = spec.make()
+            rows.append((name, model.id, str(model.dim), spec.licence, spec.description))
+        except InputError as exc:
+            rows.append((name, "not installed", "—", spec.licence, f"{spec.description}: {exc.fix or exc.what}"))
+    widths = [max(len(r[i]) for r in rows + [("name", "id", "dim", "licence", "")]) for i in range(4)]
+    print("  ".join(h.ljust(w) for h, w in zip(("name", "id", "dim", "licence"), widths)) + "  description")
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[4])
+    return 0
+
+
+def _model(args: argparse.Namespace):
+    from topobench_sim.vpr import WhitenedModel, get_model, load_whitening
+
+    model = get_model(args.model)
+    if getattr(args, "whitening", None):
+        model = WhitenedModel(model, load_whitening(args.whitening))
+    return model
+
+
+def _cmd_embed(args: argparse.Namespace) -> int:
+    from topobench_sim.vpr.cache import descriptor_root, embed_path, traversal_dirs
+
+    model = _model(args)
+    dirs = traversal_dirs(args.path)
+    out = embed_path(model, args.path, batch=args.batch, progress=not args.quiet)
+    rows = sum(len(d) for d in out.values())
+    print(f"{model.id}: {rows} descriptors of {len(out)} traversal(s) in "
+          f"{descriptor_root(dirs[0]) / 'descriptors' / model.id}")
+    return 0
+
+
+def _cmd_vpr_whiten(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from topobench_sim.io.atomic import refuse_overwrite
+    from topobench_sim.vpr import fit_whitening, get_model
+    from topobench_sim.vpr.cache import embed_path
+
+    refuse_overwrite(args.out, args.force)
+    model = get_model(args.model)
+    desc = np.concatenate([d for p in args.paths for d in embed_path(model, p, progress=not args.quiet).values()])
+    if len(desc) <= args.dim:
+        raise InputError(args.paths[0], f"{len(desc)} training frames for {args.dim} dimensions",
+                         "add traversals or lower --dim")
+    w = fit_whitening(desc, args.dim, model.id)
+    w.save(args.out)
+    print(f"whitening {model.id}+pw{args.dim}-{w.digest} fitted on {len(desc)} frames → {args.out}")
+    return 0
+
+
+def _cmd_vpr_export(args: argparse.Namespace) -> int:
+    from topobench_sim.vpr.export import export
+
+    path = export(args.name, args.out)
+    print(f"wrote {path} and {path.with_suffix('.json')}")
+    return 0
+
+
+def _cmd_vpr_agreement(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import staged_dir
+    from topobench_sim.report.plots import agreement_scatter
+    from topobench_sim.report.tables import agreement_table
+    from topobench_sim.vpr import get_model
+    from topobench_sim.vpr.agreement import agreement, read_pairs
+
+    pairs = read_pairs(args.pairs)
+    names = [n.strip() for n in args.models.split(",") if n.strip()]
+    result = agreement([get_model(n) for n in names], pairs, progress=not args.quiet)
+    table = agreement_table(result)
+    print(table)
+    if args.out is not None:
+        with staged_dir(args.out, args.force) as tmp:
+            (tmp / "agreement.md").write_text(table + "\n", encoding="utf-8")
+            lines = ["image_a,image_b," + ",".join(result.models)]
+            lines += [f"{a},{b}," + ",".join(f"{s:.6f}" for s in result.scores[:, i])
+                      for i, (a, b) in enumerate(result.pairs)]
+            (tmp / "scores.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+            agreement_scatter(result.models, result.scores, result.correlation, tmp / "agreement.png")
+        print(f"\nwrote {args.out}/agreement.md, scores.csv, agreement.png")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand, each with an example in its help."""
     parser = argparse.ArgumentParser(
@@ -64,6 +153,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=None, help="also write a run folder (results.json, sweep.csv, table.md)")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(func=_cmd_score)
+
+    p = sub.add_parser("embed", formatter_class=_Formatter, help="compute (or reuse) descriptors of a split or traversal",
+                       description="Embed every frame of a split's traversals (or of one traversal) with a VPR model.\n"
+                                   "Rows are cached per image hash under descriptors/<model-id>/ and reused.",
+                       epilog="examples:\n  topobench embed out/demo-split --model effnet-lite0-gem\n"
+                              "  topobench embed traversals/office-day --model seqslam")
+    p.add_argument("path", type=Path, help="split folder or traversal folder")
+    p.add_argument("--model", default="effnet-lite0-gem", help="model name (topobench vpr list) or path to an .onnx")
+    p.add_argument("--whitening", type=Path, default=None, help="whitening .npz from `topobench vpr whiten`")
+    p.add_argument("--batch", type=int, default=4, help="images per inference batch (4 is fastest for the default model on 2 cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_embed)
+
+    vpr = sub.add_parser("vpr", help="VPR models: list, whiten, export, agreement",
+                         description="Place-recognition models.").add_subparsers(dest="vpr_command", required=True,
+                                                                                  metavar="COMMAND")
+    p = vpr.add_parser("list", formatter_class=_Formatter, help="models that can be used here",
+                       epilog="example:\n  topobench vpr list")
+    p.set_defaults(func=_cmd_vpr_list)
+    p = vpr.add_parser("whiten", formatter_class=_Formatter, help="fit PCA whitening on training traversals",
+                       description="Fit mean removal and PCA whitening on traversals that are NOT evaluated.",
+                       epilog="example:\n  topobench vpr whiten train/traversals/a train/traversals/b --out w.npz")
+    p.add_argument("paths", type=Path, nargs="+", help="training splits or traversals")
+    p.add_argument("--model", default="effnet-lite0-gem")
+    p.add_argument("--dim", type=int, default=64, help="output dimensions")
+    p.add_argument("--out", type=Path, required=True, help="whitening .npz to write")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_vpr_whiten)
+    p = vpr.add_parser("export", formatter_class=_Formatter, help="export MegaLoc or BoQ to ONNX (needs torch + internet)",
+                       description="Run on a machine with torch and internet; copy the .onnx and .json here and\n"
+                                   "use the .onnx path as --model.",
+                       epilog="example:\n  topobench vpr export megaloc --out models/")
+    p.add_argument("name", choices=["megaloc", "boq"])
+    p.add_argument("--out", type=Path, required=True, help="folder for NAME.onnx and NAME.json")
+    p.set_defaults(func=_cmd_vpr_export)
+    p = vpr.add_parser("agreement", formatter_class=_Formatter, help="correlation of models' similarity scores",
+                       description="The paper's model-agreement analysis: Pearson correlation of each pair of\n"
+                                   "models' cosine similarities over the same image pairs, and their mean.",
+                       epilog="example:\n  topobench vpr agreement pairs.csv --models effnet-lite0-gem,seqslam --out agree/")
+    p.add_argument("pairs", type=Path, help="CSV with columns image_a,image_b (relative to the CSV)")
+    p.add_argument("--models", required=True, help="comma-separated model names or .onnx paths")
+    p.add_argument("--out", type=Path, default=None, help="folder for agreement.md, scores.csv, agreement.png")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_vpr_agreement)
     return parser
 
 

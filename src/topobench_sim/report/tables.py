@@ -67,3 +67,12 @@ def summary_markdown(summary: ScoreSummary) -> str:
     if summary.sweep:
         parts.append("## Per-threshold sweep\n\n" + sweep_table(summary))
     return "\n\n".join(parts) + "\n"
+
+
+def agreement_table(result) -> str:
+    """Correlation matrix of models' similarity scores, then the mean pairwise correlation."""
+    names = list(result.models)
+    rows = [[n] + [f"{result.correlation[i, j]:.3f}" for j in range(len(names))] for i, n in enumerate(names)]
+    mean = result.mean_correlation
+    return (_md(["model"] + names, rows) + f"\n\n{len(result.pairs)} image pairs; mean pairwise correlation = "
+            + ("—" if mean != mean else f"{mean:.3f}"))

@@ -1,0 +1,75 @@
+"""Model agreement (the paper's analysis): do different VPR models find the same image pairs alike?
+
+For a list of image pairs, each model gives one cosine per pair; agreement is the Pearson
+correlation between two models' scores, and the summary the mean over all model pairs.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from topobench_sim.errors import InputError
+from topobench_sim.vpr.images import load_rgb
+from topobench_sim.vpr.model import VPRModel
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """Per-pair similarities of each model and their correlation matrix."""
+
+    models: tuple[str, ...]
+    pairs: tuple[tuple[str, str], ...]
+    scores: np.ndarray        # (models, pairs)
+    correlation: np.ndarray   # (models, models)
+
+    @property
+    def mean_correlation(self) -> float:
+        """Mean of the off-diagonal correlations (NaN with one model)."""
+        m = len(self.models)
+        if m < 2:
+            return float("nan")
+        off = self.correlation[~np.eye(m, dtype=bool)]
+        return float(np.mean(off))
+
+
+def read_pairs(path: Path) -> list[tuple[Path, Path]]:
+    """A CSV with columns image_a,image_b (paths relative to the CSV's folder)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found", "a CSV with columns image_a,image_b")
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or set(rows[0]) != {"image_a", "image_b"}:
+        raise InputError(path, "header must be image_a,image_b", "one image pair per line")
+    pairs = []
+    for line_no, r in enumerate(rows, start=2):
+        a, b = path.parent / r["image_a"], path.parent / r["image_b"]
+        for col, p in (("image_a", a), ("image_b", b)):
+            if not p.is_file():
+                raise InputError(path, f"line {line_no}, column '{col}': {p} does not exist")
+        pairs.append((a, b))
+    if len(pairs) < 3:
+        raise InputError(path, f"{len(pairs)} pairs", "a correlation needs at least 3 pairs")
+    return pairs
+
+
+def pair_scores(model: VPRModel, pairs: Sequence[tuple[Path, Path]], batch: int = 16, progress: bool = False) -> np.ndarray:
+    """Cosine of each pair under one model; every distinct image is embedded once."""
+    images = sorted({p for pair in pairs for p in pair})
+    index = {p: i for i, p in enumerate(images)}
+    desc = model.embed([load_rgb(p) for p in images], batch=batch, progress=progress)
+    a = desc[[index[p] for p, _ in pairs]]
+    b = desc[[index[q] for _, q in pairs]]
+    return np.sum(a * b, axis=1)
+
+
+def agreement(models: Sequence[VPRModel], pairs: Sequence[tuple[Path, Path]], progress: bool = False) -> Agreement:
+    """Scores of every model on every pair and their Pearson correlation matrix."""
+    scores = np.stack([pair_scores(m, pairs, progress=progress) for m in models])
+    corr = np.corrcoef(scores) if len(models) > 1 else np.ones((1, 1))
+    return Agreement(tuple(m.id for m in models), tuple((str(a), str(b)) for a, b in pairs), scores, np.atleast_2d(corr))

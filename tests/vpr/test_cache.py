@@ -1,0 +1,52 @@
+"""The descriptor cache: one row per frame, reused by image hash, invalidated by a changed image."""
+
+import shutil
+
+import cv2
+import numpy as np
+
+from topobench_sim.io.descriptors import read_descriptors
+from topobench_sim.vpr import get_model
+from topobench_sim.vpr.cache import embed_path, embed_traversal
+
+
+class CountingModel:
+    """The real seqslam descriptor, counting the images it is asked to embed."""
+
+    def __init__(self):
+        self.inner = get_model("seqslam")
+        self.name, self.id, self.dim, self.licence = "seqslam", self.inner.id, self.inner.dim, "none"
+        self.seen = 0
+
+    def embed(self, images, batch=16, progress=False):
+        self.seen += len(images)
+        return self.inner.embed(images, batch, progress)
+
+
+def test_rows_are_cached_and_only_changed_images_recomputed(example_split, tmp_path):
+    split = tmp_path / "split"
+    shutil.copytree(example_split, split)
+    model = CountingModel()
+    first = embed_path(model, split, progress=False)
+    assert model.seen == 150 and {k: v.shape[0] for k, v in first.items()} == {
+        "corridor-map": 60, "corridor-revisit": 60, "corridor-side": 30}
+    again = embed_path(model, split, progress=False)
+    assert model.seen == 150
+    for k in first:
+        np.testing.assert_array_equal(first[k], again[k])
+    # Change one image: exactly that row is recomputed.
+    img_path = split / "traversals" / "corridor-map" / "images" / "000005.png"
+    cv2.imwrite(str(img_path), np.full((24, 32, 3), 90, np.uint8))
+    changed = embed_traversal(model, split / "traversals" / "corridor-map", progress=False)
+    assert model.seen == 151
+    assert not np.allclose(changed[5], first["corridor-map"][5])
+    np.testing.assert_array_equal(np.delete(changed, 5, 0), np.delete(first["corridor-map"], 5, 0))
+    desc, hashes = read_descriptors(split, model.id, "corridor-map")
+    assert desc.shape == (60, model.dim) and len(hashes) == 60
+
+
+def test_lone_traversal_keeps_descriptors_beside_it(example_split, tmp_path):
+    trav = tmp_path / "office" / "corridor-side"
+    shutil.copytree(example_split / "traversals" / "corridor-side", trav)
+    embed_traversal(get_model("ratslam"), trav, progress=False)
+    assert (tmp_path / "office" / "descriptors" / "ratslam-60x10" / "corridor-side.npy").is_file()
