@@ -125,6 +125,77 @@ def _cmd_vpr_agreement(args: argparse.Namespace) -> int:
     return 0
 
 
+def _condition(args: argparse.Namespace):
+    from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
+
+    if args.condition not in LIGHTING_PRESETS:
+        raise InputError(args.condition, "unknown lighting preset", f"use one of {', '.join(LIGHTING_PRESETS)}")
+    return Condition(lighting=args.condition, intensity=args.intensity, moved=args.moved, clutter=args.clutter,
+                     seed=args.seed)
+
+
+def _cmd_world_build(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import dumps_json, staged_dir
+    from topobench_sim.report.maps import world_map
+    from topobench_sim.world import build_world, load_recipe, world_summary
+    from topobench_sim.world.export import export_glb
+
+    world = build_world(load_recipe(args.recipe))
+    with staged_dir(args.out, args.force) as tmp:
+        export_glb(world, tmp / "world.glb")
+        (tmp / "world.json").write_text(dumps_json(world_summary(world)), encoding="utf-8")
+        world_map(world, tmp / "map.png")
+    print(f"{world.recipe.name}: {len(world.plan.regions)} regions, {len(world.elements)} objects, "
+          f"{len(world.materials)} materials, {len(world.recipe.twins)} twins → {args.out}/world.glb, world.json, map.png")
+    return 0
+
+
+def _route_spec(args: argparse.Namespace):
+    from topobench_sim.routes import RouteSpec
+
+    sep = ";" if ";" in args.route else ","
+    return RouteSpec(tuple(w.strip() for w in args.route.split(sep) if w.strip()), spacing=args.spacing, seed=args.seed)
+
+
+def _cmd_world_render(args: argparse.Namespace) -> int:
+    from topobench_sim.render.traversal import write_rendered_traversal
+    from topobench_sim.routes import plan_route
+    from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+
+    world = build_world(load_recipe(args.recipe))
+    route = plan_route(world, GeodesicOracle(world.free), _route_spec(args))
+    out = write_rendered_traversal(world, route, _condition(args), args.out, backend=args.renderer, seed=args.seed,
+                                   force=args.force, progress=not args.quiet)
+    print(f"{len(route.xy)} keyframes over {route.s[-1]:.1f} m → {out}")
+    return 0
+
+
+def _cmd_world_preview(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import refuse_overwrite
+    from topobench_sim.report.maps import world_map
+    from topobench_sim.routes import plan_route
+    from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+
+    refuse_overwrite(args.out, args.force)
+    world = build_world(load_recipe(args.recipe))
+    routes = []
+    if args.route:
+        route = plan_route(world, GeodesicOracle(world.free), _route_spec(args))
+        routes.append((args.route, route.xy))
+    world_map(world, args.out, routes)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_sheet(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import refuse_overwrite
+    from topobench_sim.report.sheets import contact_sheet
+
+    refuse_overwrite(args.out, args.force)
+    print(f"wrote {contact_sheet(args.traversal, args.out, n=args.frames)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand, each with an example in its help."""
     parser = argparse.ArgumentParser(
@@ -199,6 +270,53 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_vpr_agreement)
+
+    world = sub.add_parser("world", help="synthetic worlds: build, render, preview",
+                           description="Procedural indoor worlds from scenes/*.yaml recipes.").add_subparsers(
+        dest="world_command", required=True, metavar="COMMAND")
+    p = world.add_parser("build", formatter_class=_Formatter, help="build a world: .glb, summary and map",
+                         epilog="example:\n  topobench world build scenes/corridor-rooms.yaml --out out/corridor")
+    p.add_argument("recipe", type=Path)
+    p.add_argument("--out", type=Path, required=True, help="folder for world.glb, world.json, map.png")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_world_build)
+
+    def route_args(p: argparse.ArgumentParser, required: bool) -> None:
+        p.add_argument("--route", required=required, default=None,
+                       help="waypoints: region ids separated by commas (room-0,corridor-1,room-5), or points 'x,y;x,y'")
+        p.add_argument("--spacing", type=float, default=0.5, help="keyframe spacing in metres of travel")
+        p.add_argument("--seed", type=int, default=0, help="seed of heading jitter, odometry noise and condition")
+
+    p = world.add_parser("render", formatter_class=_Formatter, help="render a traversal along a route",
+                         epilog="example:\n  topobench world render scenes/corridor-rooms.yaml --route room-0,corridor-1,room-5 \\\n"
+                                "      --condition dusk --out out/trav/corridor-dusk")
+    p.add_argument("recipe", type=Path)
+    route_args(p, True)
+    p.add_argument("--condition", default="day", help="lighting preset: day, dusk, night")
+    p.add_argument("--intensity", type=float, default=1.0, help="scale of all light")
+    p.add_argument("--moved", type=float, default=0.0, help="share of movable objects shifted")
+    p.add_argument("--clutter", type=int, default=0, help="clutter boxes added")
+    p.add_argument("--renderer", default="pyrender", choices=["pyrender", "habitat"])
+    p.add_argument("--out", type=Path, required=True, help="traversal folder to write")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_world_render)
+
+    p = world.add_parser("preview", formatter_class=_Formatter, help="top-down map with regions, twins and a route",
+                         epilog="example:\n  topobench world preview scenes/office-cubicles.yaml --route cubicle-0-0,cubicle-1-4 --out map.png")
+    p.add_argument("recipe", type=Path)
+    route_args(p, False)
+    p.add_argument("--out", type=Path, required=True, help="PNG to write")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_world_preview)
+
+    p = sub.add_parser("sheet", formatter_class=_Formatter, help="contact sheet of a traversal's frames",
+                       epilog="example:\n  topobench sheet out/trav/corridor-dusk --out sheet.png")
+    p.add_argument("traversal", type=Path, help="traversal folder (synthetic or imported)")
+    p.add_argument("--out", type=Path, required=True, help="PNG to write")
+    p.add_argument("--frames", type=int, default=12, help="frames on the sheet")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_sheet)
     return parser
 
 

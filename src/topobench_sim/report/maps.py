@@ -1,0 +1,56 @@
+"""Top-down map of a world: walkable space, walls, furniture, regions, twins and routes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from topobench_sim.report.plots import _pyplot
+from topobench_sim.world.layouts import RES
+
+
+def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) -> None:
+    """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes."""
+    plt = _pyplot()
+    from matplotlib.patches import Polygon, Rectangle
+
+    sx, sy = world.plan.size
+    fig, ax = plt.subplots(figsize=(max(6.0, sx / 2.2), max(4.0, sy / 2.2)))
+    ax.imshow(np.where(world.free, 1.0, 0.82), cmap="gray", vmin=0, vmax=1, origin="lower",
+              extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
+    twins = {t.target: t for t in world.recipe.twins}
+    sources = {t.source for t in world.recipe.twins}
+    for r in world.plan.regions:
+        colour = "tab:red" if r.id in twins else "tab:blue" if r.id in sources else "none"
+        ax.add_patch(Rectangle((r.x0, r.y0), r.width, r.depth, fill=colour != "none", alpha=0.12,
+                               facecolor=colour if colour != "none" else None, edgecolor="0.55", lw=0.6))
+        ax.text(*r.center, r.id, ha="center", va="center", fontsize=6, color="0.25")
+    for b in world.structure:
+        if b.center[2] > 0.5 and b.center[2] < 2.0:
+            ax.add_patch(Polygon(b.footprint(), closed=True, color="0.1", lw=0))
+    for e in world.elements:
+        for b in e.boxes:
+            if b.center[2] - b.size[2] / 2 < 1.0:
+                ax.add_patch(Polygon(b.footprint(), closed=True, color="tab:brown", alpha=0.5, lw=0))
+    for t in world.recipe.twins:
+        a, b = world.plan.region(t.source).center, world.plan.region(t.target).center
+        ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
+                                                        connectionstyle="arc3,rad=0.25"))
+        ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center")
+    for i, (label, xy) in enumerate(routes):
+        xy = np.asarray(xy)
+        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=f"C{(i + 2) % 10}", label=label)
+        ax.plot(xy[:1, 0], xy[:1, 1], "o", color=f"C{(i + 2) % 10}", ms=4)
+    if routes:
+        ax.legend(fontsize=7, loc="upper right")
+    ax.set_xlim(0, sx)
+    ax.set_ylim(0, sy)
+    ax.set_aspect("equal")
+    ax.set_title(f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed})", fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)

@@ -1,0 +1,121 @@
+"""Smooth routes through free space: shortest paths between waypoints, shortcut and resampled
+at a fixed travelled-distance spacing, heading along the path with seeded jitter."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+
+from topobench_sim.errors import InputError
+from topobench_sim.world.geodesic import GeodesicOracle
+
+
+@dataclass(frozen=True)
+class RouteSpec:
+    """Where to go: region ids or explicit 'x,y' points, visited in order."""
+
+    waypoints: tuple[str, ...]
+    spacing: float = 0.5
+    heading_jitter_deg: float = 4.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Route:
+    """Keyframe poses: xy (n, 2), yaw (n,), travelled distance s (n,), and the region of each keyframe."""
+
+    xy: np.ndarray
+    yaw: np.ndarray
+    s: np.ndarray
+    regions: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class OdometryNoise:
+    """Odometry error per step: σ of translation = trans·|step| + trans_floor (m), σ of yaw = rot·|Δyaw| + rot_floor (rad)."""
+
+    trans: float = 0.03
+    trans_floor: float = 0.005
+    rot: float = 0.05
+    rot_floor: float = 0.005
+
+
+def _waypoint(world, token: str) -> np.ndarray:
+    try:
+        return np.array(world.plan.region(token).center)
+    except KeyError:
+        pass
+    try:
+        x, y = (float(v) for v in token.split(","))
+        return np.array([x, y])
+    except ValueError:
+        raise InputError(token, "not a region id or an 'x,y' point",
+                         f"regions are {', '.join(r.id for r in world.plan.regions)}") from None
+
+
+def _shortcut(oracle: GeodesicOracle, pts: np.ndarray) -> np.ndarray:
+    """Drop path points while the straight line to a later one stays free (string pulling)."""
+    out = [pts[0]]
+    i = 0
+    while i < len(pts) - 1:
+        j = len(pts) - 1
+        while j > i + 1 and not oracle.segment_free(pts[i], pts[j]):
+            j = (i + j) // 2 if j - i > 8 else j - 1
+        out.append(pts[j])
+        i = j
+    return np.array(out)
+
+
+def _resample(pts: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    s = np.r_[0.0, np.cumsum(seg)]
+    n = max(2, int(math.floor(s[-1] / spacing)) + 1)
+    t = np.arange(n) * spacing
+    return np.stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])], axis=1), t
+
+
+def plan_route(world, oracle: GeodesicOracle, spec: RouteSpec) -> Route:
+    """Plan a route through the spec's waypoints; keyframes every `spacing` metres of travel."""
+    if len(spec.waypoints) < 2:
+        raise InputError(",".join(spec.waypoints), "a route needs at least two waypoints")
+    pts = [_waypoint(world, w) for w in spec.waypoints]
+    legs = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        leg = oracle.path(a, b)
+        if len(leg) == 0:
+            raise InputError(f"{a.tolist()}→{b.tolist()}", "no free path between these waypoints",
+                             "pick waypoints in connected regions")
+        legs.append(_shortcut(oracle, leg))
+    path = np.concatenate([legs[0]] + [leg[1:] for leg in legs[1:]])
+    # Round corners a little so the heading turns smoothly (Chaikin, two passes), keeping the ends.
+    for _ in range(2):
+        q = 0.75 * path[:-1] + 0.25 * path[1:]
+        r = 0.25 * path[:-1] + 0.75 * path[1:]
+        path = np.concatenate([path[:1], np.stack([q, r], axis=1).reshape(-1, 2), path[-1:]])
+    xy, s = _resample(path, spec.spacing)
+    d = np.gradient(xy, axis=0)
+    yaw = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    yaw = gaussian_filter1d(yaw, 1.0, mode="nearest")
+    rng = np.random.default_rng(spec.seed)
+    jitter = gaussian_filter1d(rng.normal(0, math.radians(spec.heading_jitter_deg), len(yaw)), 1.5, mode="nearest")
+    yaw = np.arctan2(np.sin(yaw + jitter), np.cos(yaw + jitter))
+    regions = tuple((world.region_at(x, y).id if world.region_at(x, y) else "") for x, y in xy)
+    return Route(xy, yaw, s, regions)
+
+
+def noisy_odometry(xy: np.ndarray, yaw: np.ndarray, noise: OdometryNoise, seed: int) -> np.ndarray:
+    """(n, 3) odometry steps (dx, dy, dyaw) in the robot frame from keyframe i−1 to i (row 0 is zero), with noise."""
+    rng = np.random.default_rng([seed, 11])
+    out = np.zeros((len(xy), 3))
+    for i in range(1, len(xy)):
+        c, s = math.cos(yaw[i - 1]), math.sin(yaw[i - 1])
+        gx, gy = xy[i] - xy[i - 1]
+        dx, dy = c * gx + s * gy, -s * gx + c * gy
+        dyaw = math.atan2(math.sin(yaw[i] - yaw[i - 1]), math.cos(yaw[i] - yaw[i - 1]))
+        st = noise.trans * math.hypot(dx, dy) + noise.trans_floor
+        sr = noise.rot * abs(dyaw) + noise.rot_floor
+        out[i] = (dx + rng.normal(0, st), dy + rng.normal(0, st), dyaw + rng.normal(0, sr))
+    return out

@@ -1,0 +1,21 @@
+"""Synthetic worlds (DESIGN §1): recipes → floor plan, materials, furniture, twins, lighting, geodesics."""
+
+from topobench_sim.world.build import World, build_world
+from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
+from topobench_sim.world.geodesic import GeodesicOracle
+from topobench_sim.world.recipe import CameraSpec, SceneRecipe, TwinSpec, load_recipe
+
+
+def world_summary(world: World) -> dict:
+    """What a world holds, as JSON: regions (with their walls' materials), twins, lights, counts."""
+    return {"name": world.recipe.name, "layout": world.recipe.layout, "seed": world.recipe.seed,
+            "size": list(world.plan.size),
+            "regions": [{"id": r.id, "kind": r.kind, "rect": [r.x0, r.y0, r.x1, r.y1], "group": r.group,
+                         "door_side": r.door_side} for r in world.plan.regions],
+            "twins": [{"source": t.source, "target": t.target, "fidelity": t.fidelity} for t in world.recipe.twins],
+            "objects": len(world.elements), "materials": len(world.materials),
+            "walkable_m2": round(float(world.free.sum()) * 0.01, 2)}
+
+
+__all__ = ["CameraSpec", "Condition", "GeodesicOracle", "LIGHTING_PRESETS", "SceneRecipe", "TwinSpec", "World",
+           "build_world", "load_recipe", "world_summary"]

@@ -1,0 +1,96 @@
+"""Scene recipes (`scenes/*.yaml`): frozen dataclasses, loaded with unknown keys rejected."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from topobench_sim.errors import InputError
+from topobench_sim.io.fields import Fields
+
+LAYOUTS = ("corridor", "office", "apartment")
+PALETTES = ("neutral", "warm", "cool", "mixed")
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """The robot's camera: image size, horizontal field of view, height above the floor."""
+
+    width: int = 320
+    height: int = 240
+    fov_deg: float = 75.0
+    height_m: float = 1.3
+
+
+@dataclass(frozen=True)
+class TwinSpec:
+    """Copy the contents of region `source` into region `target` with fidelity f ∈ [0, 1]."""
+
+    source: str
+    target: str
+    fidelity: float = 1.0
+
+
+@dataclass(frozen=True)
+class SceneRecipe:
+    """Everything that determines a world: same recipe and seed, same world."""
+
+    name: str
+    layout: str
+    size: tuple[float, float]
+    seed: int = 0
+    palette: str = "mixed"
+    furniture_density: float = 0.6
+    rooms: int = 6
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    twins: tuple[TwinSpec, ...] = ()
+    lighting: tuple[str, ...] = ("day", "dusk", "night")
+
+
+_TOP = frozenset({"name", "layout", "size", "seed", "palette", "furniture_density", "rooms", "camera", "twins",
+                  "lighting"})
+
+
+def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
+    """Validate a parsed recipe."""
+    from topobench_sim.world.conditions import LIGHTING_PRESETS
+
+    f = Fields(data, path)
+    f.reject_unknown(_TOP)
+    size = f.list("size")
+    if len(size) != 2 or any(isinstance(s, bool) or not isinstance(s, (int, float)) or s < 6 for s in size):
+        raise f.error("size", f"expected [x, y] in metres, each at least 6, got {size!r}")
+    cam = CameraSpec()
+    if "camera" in f.data:
+        c = f.obj("camera")
+        c.reject_unknown({"width", "height", "fov_deg", "height_m"})
+        cam = CameraSpec(width=c.int("width", cam.width, minimum=16), height=c.int("height", cam.height, minimum=16),
+                         fov_deg=c.float("fov_deg", cam.fov_deg, minimum=20.0, maximum=150.0),
+                         height_m=c.float("height_m", cam.height_m, minimum=0.2, maximum=2.5))
+    twins = []
+    for i, t in enumerate(f.list("twins", [])):
+        tf = Fields(t, path, f"twins[{i}]")
+        tf.reject_unknown({"source", "target", "fidelity"})
+        twins.append(TwinSpec(tf.str("source"), tf.str("target"), tf.float("fidelity", 1.0, minimum=0.0, maximum=1.0)))
+    lighting = f.list("lighting", ["day", "dusk", "night"])
+    for name in lighting:
+        if name not in LIGHTING_PRESETS:
+            raise f.error("lighting", f"unknown preset {name!r}", f"use {', '.join(LIGHTING_PRESETS)}")
+    return SceneRecipe(name=f.str("name"), layout=f.choice("layout", LAYOUTS), size=(float(size[0]), float(size[1])),
+                       seed=f.int("seed", 0), palette=f.choice("palette", PALETTES, "mixed"),
+                       furniture_density=f.float("furniture_density", 0.6, minimum=0.0, maximum=1.0),
+                       rooms=f.int("rooms", 6, minimum=2), camera=cam, twins=tuple(twins), lighting=tuple(lighting))
+
+
+def load_recipe(path: Path) -> SceneRecipe:
+    """Read a scene recipe YAML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "recipe not found", "check the path (shipped recipes are in scenes/)")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+    return recipe_from_dict(data, path)
