@@ -196,6 +196,36 @@ def _cmd_sheet(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from topobench_sim.generate.pipeline import generate
+
+    report = generate(args.recipe, args.out, jobs=args.jobs, force=args.force, progress=not args.quiet)
+    print("type  target  achieved")
+    for t, n in report["target"].items():
+        print(f"{t:<6}{n:>6}{report['achieved'][t]:>10}")
+    print(f"in band: {report['in_band']:.0%}; rounds: {len(report['rounds'])}; "
+          f"report: {args.out}/generation/report.md")
+    return 0
+
+
+def _cmd_stats(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import staged_dir
+    from topobench_sim.io.split import read_split
+    from topobench_sim.report.stats import dataset_table, ratio_histograms, ratio_table
+
+    splits = [(p, read_split(p)) for p in args.splits]
+    table = dataset_table([(s.params.name, s.recipe.get("setting", "indoor"), s.cases) for _, s in splits])
+    ratios = ratio_table([c for _, s in splits for c in s.cases])
+    text = f"## Cases\n\n{table}\n\n## Measured ambiguity\n\n{ratios}\n"
+    print(text, end="")
+    if args.out is not None:
+        with staged_dir(args.out, args.force) as tmp:
+            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n", encoding="utf-8")
+            ratio_histograms({s.params.name: s.cases for _, s in splits}, tmp / "ratios.png")
+        print(f"\nwrote {args.out}/stats.md, ratios.png")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand, each with an example in its help."""
     parser = argparse.ArgumentParser(
@@ -317,6 +347,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=12, help="frames on the sheet")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_sheet)
+
+    p = sub.add_parser("generate", formatter_class=_Formatter, help="generate a synthetic split at a target ambiguity",
+                       description="Render the worlds a generator recipe names, measure every candidate test window\n"
+                                   "with the reference VPR model (whitened on training worlds), keep those in the\n"
+                                   "requested ratio bands, and adjust twin fidelity in further rounds until the\n"
+                                   "counts are filled. An interrupted run resumes when started again.",
+                       epilog="example:\n  topobench generate generators/demo.yaml --out out/demo-split --jobs 2")
+    p.add_argument("recipe", type=Path)
+    p.add_argument("--out", type=Path, required=True, help="split folder")
+    p.add_argument("--jobs", type=int, default=1, help="render in this many local processes")
+    p.add_argument("--force", action="store_true", help="discard an existing split and start over")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
+                       epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")
+    p.add_argument("splits", type=Path, nargs="+")
+    p.add_argument("--out", type=Path, default=None, help="folder for stats.md and ratios.png")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_stats)
     return parser
 
 

@@ -42,14 +42,17 @@ class CaseMeasure:
     distractor: int | None
 
 
-def classify_case(sim: np.ndarray, gt_sets: Sequence[Sequence[int]], route: np.ndarray, *,
-                  alpha: float = 0.9, tau_a: float = 0.35, la: int = 2, halo: float = 3.0) -> CaseMeasure:
+def classify_case(sim: np.ndarray, gt_sets: Sequence[Sequence[int]], route: np.ndarray | None, *,
+                  alpha: float = 0.9, tau_a: float = 0.35, la: int = 2, halo: float = 3.0,
+                  route_to_gt: np.ndarray | None = None) -> CaseMeasure:
     """Measure S⁺, S⁻ and r = S⁻/S⁺ of a case and type it A+P, P.O., A.O. (or None).
 
     `sim` is the L×N similarity of test to map keyframes, `gt_sets` one collection of map
     indices per test keyframe (empty: novel place), `route` the N×N route distances between
     map keyframes. The distractor is the best map index farther than `halo` from every
-    ground-truth member (any index for a novel case).
+    ground-truth member (any index for a novel case). Instead of `route`, a case's stored
+    `route_to_gt` (distance of each map index to the nearest ground-truth member) gives the
+    same answer: that is how anyone re-derives a stored case's type.
     """
     sim = np.asarray(sim, dtype=float)
     if sim.ndim != 2 or len(gt_sets) != sim.shape[0]:
@@ -61,8 +64,9 @@ def classify_case(sim: np.ndarray, gt_sets: Sequence[Sequence[int]], route: np.n
         s_minus = float(seq[j])
         return CaseMeasure("A.O." if s_minus >= tau_a else None, None, s_minus, None, j)
     s_plus = float(np.max(seq[members]))
-    route = np.asarray(route, dtype=float)
-    outside = np.all(route[:, members] > halo, axis=1)
+    if route_to_gt is None:
+        route_to_gt = np.min(np.asarray(route, dtype=float)[:, members], axis=1)
+    outside = np.asarray(route_to_gt, dtype=float) > halo
     if not outside.any():
         return CaseMeasure("P.O.", s_plus, None, None, None)
     cand = np.where(outside, seq, -np.inf)

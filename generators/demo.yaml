@@ -1,0 +1,23 @@
+# The demo split: three shipped scenes, 60+ cases of all three types in both variants,
+# generated on 2 cores in a few minutes (`topobench generate generators/demo.yaml --out SPLIT --jobs 2`).
+name: demo
+seed: 7
+scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml]
+model: effnet-lite0-gem
+whitening_dim: 64
+cases: {A+P: 12, P.O.: 30, A.O.: 18}
+bands:
+  A+P: [0.9, 1.1]
+  P.O.: [0.0, 0.8]
+  A.O.: [0.35, 1.0]
+L: 10
+d: 3.0
+spacing: 0.5
+stride: 2
+map_condition: {lighting: day}
+test_conditions:
+  - {lighting: dusk}
+  - {lighting: night, moved: 0.2, clutter: 4}
+variants: [loop, kidnapped]
+val_share: 0.2
+max_rounds: 4

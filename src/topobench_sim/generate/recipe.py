@@ -1,0 +1,142 @@
+"""Generator recipes (`generators/*.yaml`): which scenes, how many cases of each type in which
+ratio band, test length, conditions, variants, reference model, seed. Unknown keys are errors."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import yaml
+
+from topobench_sim.errors import InputError
+from topobench_sim.io.fields import Fields
+from topobench_sim.records import CASE_TYPES, VARIANTS
+from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
+
+DEFAULT_BANDS = {"A+P": (0.9, 1.1), "P.O.": (0.0, 0.8), "A.O.": (0.35, 1.0)}
+
+
+@dataclass(frozen=True)
+class ConditionSpec:
+    """The appearance of a test traversal (see world.conditions)."""
+
+    lighting: str = "day"
+    intensity: float = 1.0
+    moved: float = 0.0
+    clutter: int = 0
+
+    def condition(self, seed: int) -> Condition:
+        """The world condition with its seed."""
+        return Condition(lighting=self.lighting, intensity=self.intensity, moved=self.moved, clutter=self.clutter,
+                         seed=seed)
+
+
+@dataclass(frozen=True)
+class GeneratorRecipe:
+    """A synthetic split's recipe. Bands: the ratio r for A+P and P.O., S⁻ for A.O."""
+
+    name: str
+    scenes: tuple[Path, ...]
+    cases: dict[str, int]
+    bands: dict[str, tuple[float, float]] = field(default_factory=lambda: dict(DEFAULT_BANDS))
+    L: int = 10
+    d: float = 3.0
+    spacing: float = 0.5
+    stride: int = 2
+    intermediate: int = 20
+    map_condition: ConditionSpec = ConditionSpec("day")
+    test_conditions: tuple[ConditionSpec, ...] = (ConditionSpec("dusk"),)
+    variants: tuple[str, ...] = VARIANTS
+    val_share: float = 0.2
+    model: str = "effnet-lite0-gem"
+    whitening_dim: int = 64
+    max_rounds: int = 4
+    alpha: float = 0.9
+    tau_a: float = 0.35
+    la: int = 2
+    halo: float = 3.0
+    seed: int = 0
+
+    def digest(self) -> str:
+        """sha256 of the resolved recipe: a resumed generation must be the same recipe."""
+        d = asdict(self)
+        d["scenes"] = [str(p) for p in self.scenes]
+        return hashlib.sha256(repr(sorted(d.items())).encode()).hexdigest()[:16]
+
+    def to_json(self) -> dict:
+        """The resolved recipe, as stored in split.json."""
+        d = asdict(self)
+        d["scenes"] = [str(p) for p in self.scenes]
+        d["bands"] = {k: list(v) for k, v in self.bands.items()}
+        d["test_conditions"] = [asdict(c) for c in self.test_conditions]
+        d["map_condition"] = asdict(self.map_condition)
+        d["variants"] = list(self.variants)
+        return d
+
+
+_KEYS = frozenset({"name", "scenes", "cases", "bands", "L", "d", "spacing", "stride", "intermediate", "map_condition",
+                   "test_conditions", "variants", "val_share", "model", "whitening_dim", "max_rounds", "alpha", "tau_a",
+                   "la", "halo", "seed"})
+
+
+def _condition(data: object, path: Path, where: str) -> ConditionSpec:
+    f = Fields(data, path, where)
+    f.reject_unknown({"lighting", "intensity", "moved", "clutter"})
+    return ConditionSpec(f.choice("lighting", tuple(LIGHTING_PRESETS), "day"), f.float("intensity", 1.0, minimum=0.05),
+                         f.float("moved", 0.0, minimum=0.0, maximum=1.0), f.int("clutter", 0, minimum=0))
+
+
+def _scene_path(text: str, recipe_path: Path) -> Path:
+    for base in (recipe_path.parent, recipe_path.parent.parent, Path.cwd()):
+        p = (base / text).resolve()
+        if p.is_file():
+            return p
+    raise InputError(recipe_path, f"field 'scenes': {text} not found", "paths are relative to the recipe or the folder above it")
+
+
+def load_generator(path: Path) -> GeneratorRecipe:
+    """Read and validate a generator recipe."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "recipe not found", "shipped recipes are in generators/")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+    f = Fields(data, path)
+    f.reject_unknown(_KEYS)
+    scenes = f.list("scenes")
+    if not scenes:
+        raise f.error("scenes", "no scenes", "name at least one scenes/*.yaml")
+    cases = f.obj("cases")
+    cases.reject_unknown(set(CASE_TYPES))
+    counts = {t: cases.int(t, 0, minimum=0) for t in CASE_TYPES}
+    if sum(counts.values()) == 0:
+        raise f.error("cases", "asks for no cases")
+    bands = dict(DEFAULT_BANDS)
+    if "bands" in f.data:
+        b = f.obj("bands")
+        b.reject_unknown(set(CASE_TYPES))
+        for t in CASE_TYPES:
+            if t in b.data:
+                v = b.list(t)
+                if len(v) != 2 or not all(isinstance(x, (int, float)) for x in v) or v[0] > v[1]:
+                    raise b.error(t, f"expected [low, high], got {v!r}")
+                bands[t] = (float(v[0]), float(v[1]))
+    variants = tuple(f.list("variants", list(VARIANTS)))
+    for v in variants:
+        if v not in VARIANTS:
+            raise f.error("variants", f"unknown variant {v!r}", f"use {', '.join(VARIANTS)}")
+    conds = tuple(_condition(c, path, f"test_conditions[{i}]") for i, c in enumerate(f.list("test_conditions", [{"lighting": "dusk"}])))
+    if not conds:
+        raise f.error("test_conditions", "empty", "give at least one condition")
+    return GeneratorRecipe(
+        name=f.str("name"), scenes=tuple(_scene_path(str(s), path) for s in scenes), cases=counts, bands=bands,
+        L=f.int("L", 10, minimum=1), d=f.float("d", 3.0, minimum=0.0), spacing=f.float("spacing", 0.5, minimum=0.1),
+        stride=f.int("stride", 2, minimum=1), intermediate=f.int("intermediate", 20, minimum=0),
+        map_condition=_condition(f.raw("map_condition", {"lighting": "day"}), path, "map_condition"),
+        test_conditions=conds, variants=variants, val_share=f.float("val_share", 0.2, minimum=0.0, maximum=1.0),
+        model=f.str("model", "effnet-lite0-gem"), whitening_dim=f.int("whitening_dim", 64, minimum=2),
+        max_rounds=f.int("max_rounds", 4, minimum=1), alpha=f.float("alpha", 0.9), tau_a=f.float("tau_a", 0.35),
+        la=f.int("la", 2, minimum=1), halo=f.float("halo", 3.0, minimum=0.0), seed=f.int("seed", 0))

@@ -1,0 +1,86 @@
+"""Render units: one traversal of one world variant, run in this process or a worker process."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from topobench_sim.generate.recipe import ConditionSpec
+from topobench_sim.world import GeodesicOracle, SceneRecipe, TwinSpec, build_world, load_recipe
+
+
+@dataclass(frozen=True)
+class RenderUnit:
+    """Everything a worker needs to render one traversal; equal units give equal bytes."""
+
+    scene: str
+    world_seed: int
+    fidelity_mode: str
+    waypoints: tuple[str, ...]
+    condition: ConditionSpec
+    condition_seed: int
+    route_seed: int
+    spacing: float
+    out: str
+
+
+def variant_recipe(scene: SceneRecipe, world_seed: int, fidelity_mode: str) -> SceneRecipe:
+    """A world variant: another seed, and twins as they are, all exact ('raise') or half as faithful ('lower')."""
+    def fid(f: float) -> float:
+        return 1.0 if fidelity_mode == "raise" else max(0.0, f - 0.5) if fidelity_mode == "lower" else f
+    return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins))
+
+
+def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple[str, ...]:
+    """Visit every region in `regions` once, always going to the nearest unvisited one next."""
+    centres = np.array([world.plan.region(r).center for r in regions])
+    dist = oracle.distances(centres)
+    order = [regions.index(start)]
+    left = set(range(len(regions))) - set(order)
+    while left:
+        here = order[-1]
+        nxt = min(left, key=lambda j: (dist[here, j], j))
+        if not math.isfinite(dist[here, nxt]):
+            break
+        order.append(nxt)
+        left.remove(nxt)
+    return tuple(regions[i] for i in order)
+
+
+def run_unit(unit: RenderUnit) -> str:
+    """Render and write one traversal unless a complete one is already there (resume)."""
+    from topobench_sim.render.traversal import write_rendered_traversal
+    from topobench_sim.routes import RouteSpec, plan_route
+
+    out = Path(unit.out)
+    if (out / "frames.csv").is_file():
+        return str(out)
+    world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
+    route = plan_route(world, GeodesicOracle(world.free), RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed))
+    write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out, seed=unit.route_seed)
+    return str(out)
+
+
+def run_units(units: list[RenderUnit], jobs: int = 1, progress: bool = True, label: str = "render") -> list[str]:
+    """Run units in order (jobs = 1) or on a pool of worker processes; results in unit order."""
+    from tqdm import tqdm
+
+    todo = [u for u in units if not (Path(u.out) / "frames.csv").is_file()]
+    bar = tqdm(total=len(todo), desc=label, unit="traversal", disable=None if progress and todo else True)
+    if jobs <= 1 or len(todo) <= 1:
+        for u in todo:
+            run_unit(u)
+            bar.update()
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
+            for fut in as_completed([pool.submit(run_unit, u) for u in todo]):
+                fut.result()
+                bar.update()
+    bar.close()
+    return [u.out for u in units]
