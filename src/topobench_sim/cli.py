@@ -208,6 +208,17 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_mine(args: argparse.Namespace) -> int:
+    from topobench_sim.mine import mine
+
+    split = mine(args.map, args.tests, args.out, model=args.model, whitening=args.whitening, t2=args.t2, L=args.L,
+                 stride=args.stride, variants=args.variants.split(","), d=args.d, setting=args.setting, seed=args.seed,
+                 force=args.force, progress=not args.quiet)
+    counts = split.recipe["counts"]
+    print(f"{len(split.cases)} cases ({', '.join(f'{t} {n}' for t, n in counts.items())}) → {args.out}")
+    return 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -360,6 +371,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="discard an existing split and start over")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("mine", formatter_class=_Formatter, help="mine cases from real traversals (reference rules)",
+                       description="Keyframe by similarity (≤ 0.8), find overlap by pose (1.5 m, 90°) and similarity\n"
+                                   "(≥ T2), type every test window, and make A.O. cases from P.O. ones by deleting\n"
+                                   "the overlap and a 3 m halo from the map.",
+                       epilog="example:\n  topobench mine data/office1-1 data/office1-2 data/office1-3 --out out/office-split --t2 0.5")
+    p.add_argument("map", type=Path, help="the mapping traversal")
+    p.add_argument("tests", type=Path, nargs="+", help="test traversals of the same environment")
+    p.add_argument("--out", type=Path, required=True, help="split folder")
+    p.add_argument("--model", default="effnet-lite0-gem", help="reference VPR model")
+    p.add_argument("--whitening", type=Path, default=None, help="whitening .npz fitted on training traversals "
+                   "(default: fit on the map)")
+    p.add_argument("--t2", type=float, default=0.35, help="similarity a ground-truth match must reach (0.35 or 0.5)")
+    p.add_argument("--L", type=int, default=10, help="test keyframes per case")
+    p.add_argument("--stride", type=int, default=2, help="keyframes between consecutive test windows")
+    p.add_argument("--variants", default="loop,kidnapped")
+    p.add_argument("--d", type=float, default=3.0, help="success radius in metres (indoor 3)")
+    p.add_argument("--setting", choices=["indoor", "outdoor"], default="indoor")
+    p.add_argument("--seed", type=int, default=0, help="seed of the validation roles")
+    p.add_argument("--force", action="store_true")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_mine)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")

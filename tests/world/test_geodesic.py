@@ -71,3 +71,15 @@ def test_every_region_of_every_shipped_world_is_reachable(recipe):
     oracle = GeodesicOracle(world.free)
     centres = np.array([r.center for r in world.plan.regions])
     assert np.isfinite(oracle.distances(centres)).all()
+
+
+@pytest.mark.parametrize("recipe", SCENES, ids=lambda p: p.stem)
+def test_other_seeds_of_every_shipped_recipe_stay_connected(recipe):
+    # World variants (generate's later rounds) use other seeds: no furniture may cut a region off.
+    from dataclasses import replace
+
+    base = load_recipe(recipe)
+    for seed in range(12):
+        world = build_world(replace(base, seed=1000 + 37 * seed))
+        centres = np.array([r.center for r in world.plan.regions])
+        assert np.isfinite(GeodesicOracle(world.free).distances(centres[:1], centres)).all(), seed

@@ -162,7 +162,10 @@ def generate(recipe_path: Path, out: Path, jobs: int = 1, force: bool = False, p
         short = {t: recipe.cases[t] - pool.count(t) for t in CASE_TYPES}
         if not any(v > 0 for v in short.values()):
             break
-        mode = "as-is" if r == 0 else ("lower" if short["P.O."] > 0 and short["A+P"] <= 0 and short["A.O."] <= 0 else "raise")
+        # Adjust the twins towards what is missing most: exact twins make A+P and A.O. cases, less
+        # faithful ones make P.O. cases.
+        need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
+        mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
         cond = recipe.test_conditions[r % len(recipe.test_conditions)]
         plans, units = [], []
         for path, scene in scenes:

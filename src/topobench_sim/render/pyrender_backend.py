@@ -34,6 +34,19 @@ def _offscreen(width: int, height: int):
     return _CONTEXTS[key]
 
 
+def _ordered_scene_class():
+    """pyrender keeps lights in sets, so the order in which the shader sums them (and so the last
+    bit of a pixel) would change from process to process; this scene hands them over by name."""
+    import pyrender
+
+    class OrderedLightScene(pyrender.Scene):
+        @property
+        def light_nodes(self):  # noqa: D102
+            return sorted(super().light_nodes, key=lambda n: n.name or "")
+
+    return OrderedLightScene
+
+
 def camera_pose(x: float, y: float, z: float, yaw: float) -> np.ndarray:
     """OpenGL camera pose (looks along −z, y up) for a robot camera at (x, y, z) heading `yaw` in a z-up world."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -55,7 +68,7 @@ class PyrenderRenderer:
 
         self.world, self.condition, self.camera = world, condition, camera
         light = condition.resolved_lighting()
-        self.scene = pyrender.Scene(ambient_light=np.array(light.ambient), bg_color=np.zeros(4))
+        self.scene = _ordered_scene_class()(ambient_light=np.array(light.ambient), bg_color=np.zeros(4))
         elements = apply_condition(world.elements, condition, world.plan.regions, clutter_material())
         primitives = []
         for name, batch in merge_by_material(world.boxes(elements)).items():
@@ -73,12 +86,12 @@ class PyrenderRenderer:
             pose = np.eye(4)
             pose[:3, 0], pose[:3, 1], pose[:3, 2] = x, np.cross(z, x), z
             self.scene.add(pyrender.DirectionalLight(color=np.array(light.sun_colour), intensity=light.sun_intensity),
-                           pose=pose)
+                           name="sun", pose=pose)
         self.lamps = []
         if light.lamp_intensity > 0:
-            for _ in range(min(MAX_LAMPS, len(world.lights))):
+            for i in range(min(MAX_LAMPS, len(world.lights))):
                 node = self.scene.add(pyrender.PointLight(color=np.array(light.lamp_colour),
-                                                          intensity=light.lamp_intensity), pose=np.eye(4))
+                                                          intensity=light.lamp_intensity), name=f"lamp-{i}", pose=np.eye(4))
                 self.lamps.append(node)
         k = camera.intrinsics
         self.cam_node = self.scene.add(pyrender.IntrinsicsCamera(k.fx, k.fy, k.cx, k.cy, znear=0.05, zfar=80.0))

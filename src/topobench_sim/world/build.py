@@ -140,9 +140,13 @@ def _apply_twin(twin: TwinSpec, i: int, plan: FloorPlan, elements: dict[str, lis
                                 e.movable))
             continue
         action = int(rng.integers(3))
-        if action == 0:  # moved within the room
+        if action == 0:  # moved within the room (left out if the shift would take it through a wall)
             dx, dy = rng.uniform(-1.0, 1.0, 2)
-            kept.append(Element(e.id, e.region, e.kind, tuple(b.moved(float(dx), float(dy)) for b in e.boxes), e.movable))
+            boxes = tuple(b.moved(float(dx), float(dy)) for b in e.boxes)
+            fp = np.concatenate([b.footprint() for b in boxes])
+            if (fp[:, 0].min() >= dst.x0 and fp[:, 0].max() <= dst.x1 and fp[:, 1].min() >= dst.y0
+                    and fp[:, 1].max() <= dst.y1):
+                kept.append(Element(e.id, e.region, e.kind, boxes, e.movable))
         elif action == 1:  # retextured
             fresh: dict[str, str] = {}
             boxes = []
@@ -217,11 +221,29 @@ def _free_grid(plan: FloorPlan, elements: list[Element], walls: list[Box]) -> np
     for b in walls + [b for e in elements for b in e.boxes if b.center[2] - b.size[2] / 2 < 1.0]:
         poly = b.footprint()
         (x0, y0), (x1, y1) = poly.min(axis=0), poly.max(axis=0)
-        occupied[max(0, int(round(y0 / RES))):min(ny, max(int(round(y1 / RES)), int(round(y0 / RES)) + 1)),
-                 max(0, int(round(x0 / RES))):min(nx, max(int(round(x1 / RES)), int(round(x0 / RES)) + 1))] = True
+        r0, c0 = int(round(y0 / RES)), int(round(x0 / RES))
+        r1, c1 = max(int(round(y1 / RES)), r0 + 1), max(int(round(x1 / RES)), c0 + 1)
+        occupied[min(max(r0, 0), ny):min(max(r1, 0), ny), min(max(c0, 0), nx):min(max(c1, 0), nx)] = True
     r = int(math.ceil(ROBOT_RADIUS / RES))
     yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
     return binary_erosion(~occupied, structure=(xx**2 + yy**2) <= r * r, border_value=0)
+
+
+def _keep_connected(plan: FloorPlan, elements: list[Element], walls: list[Box]) -> list[Element]:
+    """A safety net: while some region cannot be reached, leave out the largest movable object."""
+    from topobench_sim.world.geodesic import GeodesicOracle
+
+    centres = np.array([r.center for r in plan.regions])
+    elements = list(elements)
+    while True:
+        oracle = GeodesicOracle(_free_grid(plan, elements, walls))
+        if np.isfinite(oracle.distances(centres[:1], centres)).all():
+            return elements
+        movable = [e for e in elements if e.movable]
+        if not movable:
+            return elements
+        area = [sum(b.size[0] * b.size[1] for b in e.boxes) for e in movable]
+        elements.remove(movable[int(np.argmax(area))])
 
 
 def build_world(recipe: SceneRecipe) -> World:
@@ -260,6 +282,7 @@ def build_world(recipe: SceneRecipe) -> World:
         structure.append(Box((cx, cy, -0.025), (r.width, r.depth, 0.05), m["floor"], 0.0, 1.0))
         structure.append(Box((cx, cy, WALL_HEIGHT + 0.025), (r.width, r.depth, 0.05), m["ceiling"], 0.0, 2.0))
     flat = [e for r in plan.regions for e in elements[r.id]]
+    flat = _keep_connected(plan, flat, walls)
     lights = tuple((r.center[0], r.center[1], WALL_HEIGHT - 0.2) for r in plan.regions)
     used = {b.material for b in structure} | {b.material for e in flat for b in e.boxes}
     used.add(_clutter_material(mats))

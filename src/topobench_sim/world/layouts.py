@@ -121,7 +121,7 @@ def office_layout(size: tuple[float, float], rooms: int, rng: np.random.Generato
             cubicle_row(row, y, "S")
             y += cub
             row += 1
-    if y < sy - 1e-6:
+    if y < sy - 1.2:  # a strip too narrow to walk is left solid
         regions.append(Region(f"aisle-{n_aisles}", "aisle", 0.0, round(y, 1), round(width, 1), sy, group="hall"))
     regions.append(Region("aisle-cross", "aisle", round(width, 1), 0.0, sx, sy, group="hall"))
     return FloorPlan((sx, sy), tuple(regions), ())
