@@ -219,6 +219,21 @@ def _cmd_mine(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from topobench_sim.evaluate import evaluate, load_suite
+    from topobench_sim.report.tables import table_ii_markdown
+
+    suite = load_suite(args.suite) if args.suite else None
+    names = [m.strip() for m in args.mappers.split(",") if m.strip()] if args.mappers else []
+    if suite is None and not names and args.predictions is None:
+        suite = load_suite(Path("eval/topobench.yaml"))
+    doc = evaluate(args.splits, args.out, suite=suite, mappers=names, model=args.model, predictions=args.predictions,
+                   jobs=args.jobs, force=args.force, progress=not args.quiet)
+    print(table_ii_markdown(doc), end="")
+    print(f"\nwrote {args.out}/results.json, sweep.csv, predictions/, table.md, table.tex, curves.png")
+    return 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -393,6 +408,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_mine)
+
+    p = sub.add_parser("evaluate", formatter_class=_Formatter, help="run mappers over splits and score them",
+                       description="Run the baselines (a suite, or --mappers) and/or score an external predictions\n"
+                                   "file over one or more splits, one pass over each mapper's τ grid, and write the\n"
+                                   "run folder: results.json, sweep.csv, predictions/, table.md, table.tex, curves.png.",
+                       epilog="examples:\n  topobench evaluate out/demo-split --suite eval/topobench.yaml --out out/demo-run\n"
+                              "  topobench evaluate out/demo-split --mappers gm,pbu --out out/run2 --jobs 2\n"
+                              "  topobench evaluate out/demo-split --predictions mine.csv --out out/mine")
+    p.add_argument("splits", type=Path, nargs="+")
+    p.add_argument("--suite", type=Path, default=None, help="evaluation suite (default eval/topobench.yaml)")
+    p.add_argument("--mappers", default=None, help="comma-separated mapper names instead of (or besides) a suite")
+    p.add_argument("--model", default=None, help="VPR model for the mappers' similarities (default: the split's reference)")
+    p.add_argument("--predictions", type=Path, default=None, help="CSV case_id,tau,prediction from an external mapper")
+    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--jobs", type=int, default=1, help="local processes")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")

@@ -76,3 +76,54 @@ def agreement_table(result) -> str:
     mean = result.mean_correlation
     return (_md(["model"] + names, rows) + f"\n\n{len(result.pairs)} image pairs; mean pairwise correlation = "
             + ("—" if mean != mean else f"{mean:.3f}"))
+
+
+_TABLE_OPS = (("ao@0.90", "L_A.O.@90"), ("ao@0.99", "L_A.O.@99"), ("bla_max", "BLA_max"))
+
+
+def _cells(fig: dict | None) -> list[str]:
+    if fig is None:
+        return ["—"] * 4
+    rates = [fig["types"][t]["rate"] for t in CASE_TYPES]
+    return [_num(r) for r in rates] + [_num(fig["bla"])]
+
+
+def table_ii_markdown(mappers: dict) -> str:
+    """The paper's Table II: per mapper, test accuracy per type and BLA at each operating point (τ in brackets)."""
+    header = ["method"]
+    for _, label in _TABLE_OPS:
+        header += [f"{label} A+P", "P.O.", "A.O.", "BLA", "τ"]
+    rows = []
+    for name, doc in mappers.items():
+        row = [name]
+        for key, _ in _TABLE_OPS:
+            op = doc["operating_points"].get(key) or {}
+            tau = op.get("tau")
+            flag = "" if op.get("in_tolerance") in (None, True) else "*"
+            row += _cells(op.get("test")) + ["—" if tau is None else f"{tau:.3g}{flag}"]
+        rows.append(row)
+    n = {t: None for t in CASE_TYPES}
+    for doc in mappers.values():
+        op = doc["operating_points"].get("bla_max") or {}
+        if op.get("test"):
+            n = {t: op["test"]["types"][t]["n"] for t in CASE_TYPES}
+            break
+    note = ("\n\nTest cases: " + ", ".join(f"{t} {n[t]}" for t in CASE_TYPES) +
+            ". Operating points chosen on validation cases; * = no threshold within 0.03 of ρ (fallback).\n")
+    return _md(header, rows) + note
+
+
+def table_ii_latex(mappers: dict) -> str:
+    """The same table as LaTeX (booktabs)."""
+    cols = "l" + "cccc" * len(_TABLE_OPS)
+    lines = [r"\begin{tabular}{" + cols + "}", r"\toprule",
+             " & " + " & ".join(rf"\multicolumn{{4}}{{c}}{{${label.replace('L_A.O.@', 'L_{A.O.}@')}$}}"
+                                for _, label in _TABLE_OPS) + r" \\",
+             "Method & " + " & ".join(["A+P & P.O. & A.O. & BLA"] * len(_TABLE_OPS)) + r" \\", r"\midrule"]
+    for name, doc in mappers.items():
+        cells = []
+        for key, _ in _TABLE_OPS:
+            cells += _cells((doc["operating_points"].get(key) or {}).get("test"))
+        lines.append(name.replace("_", r"\_") + " & " + " & ".join(cells).replace("—", "--") + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,13 @@
+# The paper's six baselines with the reference release's settings (shared/reference/baselines.md).
+# Thresholds are swept over each mapper's score range (101 values); the operating points L_A.O.@90,
+# L_A.O.@99 and BLA_max are chosen on the validation cases. The release's tuned thresholds, for
+# comparison: GM τ = 0.5 (BLA_max) / 0.65 (L_A.O.@90); SM-Med 0.5 / 0.6; SM-All 0.45 / 0.6; PBU 0.3 / 0.65.
+name: topobench
+grid: 101
+mappers:
+  gm: {}
+  sm-med: {h: 9}
+  sm-all: {h: 9}
+  pbu: {alpha: 1.0, beta: 1.0e-6, w_u: 7, kappa: 15.0, eta: 0.3}
+  fabmap: {p_z_e: 0.39, p_z_not_e: 0.005, p_new: 0.9}
+  ratslam: {size_xy: 11, size_th: 36, cell_m: 0.5}

@@ -1,0 +1,93 @@
+"""`topobench evaluate` on the shipped example split, as a user runs it."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from topobench_sim.evaluate import SplitData
+from topobench_sim.io.results import read_results
+from topobench_sim.mappers import default_taus, get_mapper
+
+TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+
+
+def run(*args):
+    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory, ):
+    from tests.conftest import EXAMPLE_SPLIT
+
+    out = tmp_path_factory.mktemp("eval") / "run"
+    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,sm-med,sm-all,pbu,ratslam", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_run_folder_has_every_artifact(run_dir):
+    names = sorted(p.name for p in run_dir.iterdir())
+    assert names == ["curves.png", "predictions", "results.json", "run.json", "sweep.csv", "table.md", "table.tex"]
+    res = read_results(run_dir)
+    assert list(res.mappers) == ["gm", "sm-med", "sm-all", "pbu", "ratslam"]
+    gm = res.mappers["gm"]
+    assert set(gm["operating_points"]) == {"ao@0.90", "ao@0.99", "bla_max"}
+    assert set(gm["by_split"]) == {"example-split"} and set(gm["by_env"]) == {"corridor-example"}
+    assert set(gm["consistency"]["bla_max"]) == {"edge_precision", "edge_recall", "cases"}
+    z = np.load(run_dir / "predictions" / "gm.npz")
+    assert z["pred"].shape == (38, 101) and z["pred"].dtype.kind == "i" and len(z["case_ids"]) == 38
+    assert "\\toprule" in (run_dir / "table.tex").read_text()
+    assert (run_dir / "curves.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_gm_predictions_equal_the_shipped_greedy_predictions(run_dir, example_split):
+    # The example split's predictions.csv was made by an independent GM loop (tests/data/make_example_split.py).
+    z = np.load(run_dir / "predictions" / "gm.npz")
+    rows = {}
+    for line in (example_split / "predictions.csv").read_text().splitlines()[1:]:
+        cid, tau, p = line.split(",")
+        rows[(cid, round(float(tau), 6))] = int(p)
+    for i, cid in enumerate(z["case_ids"]):
+        for j, tau in enumerate(z["taus"]):
+            assert z["pred"][i, j] == rows[(str(cid), round(float(tau), 6))]
+
+
+def test_external_predictions_score_like_topobench_score(example_split, tmp_path):
+    out = tmp_path / "ext"
+    r = run("evaluate", str(example_split), "--predictions", str(example_split / "predictions.csv"), "--out", str(out),
+            "--quiet")
+    assert r.returncode == 0, r.stderr
+    s = run("score", str(example_split / "predictions.csv"), "--split", str(example_split), "--json")
+    want = json.loads(s.stdout)
+    got = read_results(out).mappers["predictions"]
+    assert got["operating_points"] == want["operating_points"] and got["sweep"] == want["sweep"]
+
+
+def test_one_pass_equals_per_tau_rerun_for_every_descriptor_mapper(example_split):
+    data = SplitData(example_split)
+    for name in ("gm", "sm-med", "sm-all", "pbu", "ratslam"):
+        mapper = get_mapper(name)
+        taus = default_taus(mapper, 21)
+        for case in data.split.cases[::9]:
+            view = data.view(case)
+            full = mapper.run(view, taus).pred
+            each = [get_mapper(name).run(view, np.array([t])).pred[0] for t in taus]
+            assert full.tolist() == each, (name, case.id)
+
+
+def test_unknown_mapper_and_existing_output(example_split, tmp_path):
+    r = run("evaluate", str(example_split), "--mappers", "netvlad", "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and "unknown mapper" in r.stderr
+    (tmp_path / "y").mkdir()
+    r = run("evaluate", str(example_split), "--mappers", "gm", "--out", str(tmp_path / "y"))
+    assert r.returncode == 2 and "already exists" in r.stderr
+
+
+def test_fabmap_without_training_traversals_says_so(example_split, tmp_path):
+    r = run("evaluate", str(example_split), "--mappers", "fabmap", "--out", str(tmp_path / "f"), "--quiet")
+    assert r.returncode == 2 and "FAB-MAP needs training traversals" in r.stderr
+    assert not (tmp_path / "f").exists()
