@@ -4,6 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEMO_OUT ?= out/demo
+JOBS ?= 2
 
 .PHONY: setup demo test test-fast clean
 
@@ -19,9 +20,12 @@ $(STAMP): pyproject.toml scripts/setup-system.sh
 	  $(BIN)/python -m pip download --quiet --disable-pip-version-check --no-deps patchnetvlad==0.1.8 -d $(VENV)/testdata
 	touch $(STAMP)
 
+# The main job on the embedded defaults: generate the demo split, evaluate the six baselines, write
+# the table, curves and statistics. Outputs under $(DEMO_OUT)/.
 demo: $(STAMP)
-	$(BIN)/topobench score tests/data/example-split/predictions.csv --split tests/data/example-split \
-	  --out $(DEMO_OUT) --force
+	$(BIN)/topobench generate generators/demo.yaml --out $(DEMO_OUT)/split --jobs $(JOBS) --force
+	$(BIN)/topobench stats $(DEMO_OUT)/split --out $(DEMO_OUT)/stats --force
+	$(BIN)/topobench evaluate $(DEMO_OUT)/split --suite eval/topobench.yaml --out $(DEMO_OUT)/run --jobs $(JOBS) --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

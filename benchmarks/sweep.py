@@ -1,0 +1,55 @@
+"""Speed of each mapper's one-pass τ sweep against re-running it once per threshold (prints ratios).
+
+Run: .venv/bin/python benchmarks/sweep.py [SPLIT] [--cases 6] [--grid 101]
+(default split: the shipped example; FAB-MAP needs a generated split with training traversals).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from topobench_sim.errors import InputError
+from topobench_sim.evaluate import SplitData
+from topobench_sim.mappers import available, default_taus, get_mapper
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "example-split"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("split", type=Path, nargs="?", default=EXAMPLE)
+    ap.add_argument("--cases", type=int, default=6)
+    ap.add_argument("--grid", type=int, default=101)
+    args = ap.parse_args()
+    data = SplitData(args.split)
+    cases = data.split.cases[:: max(1, len(data.split.cases) // args.cases)][: args.cases]
+    views = [data.view(c) for c in cases]
+    print(f"{args.split.name}: {len(views)} cases, {args.grid} thresholds")
+    print(f"{'mapper':<10}{'one pass s':>12}{'per-τ s':>12}{'ratio':>9}{'cases/s':>10}")
+    for name in available():
+        mapper = get_mapper(name)
+        taus = default_taus(mapper, args.grid)
+        try:  # warm-up: FAB-MAP trains its vocabulary and caches each image's words here
+            for v in views:
+                mapper.run(v, taus[:1])
+        except InputError as exc:
+            print(f"{name:<10}  skipped: {exc.what}")
+            continue
+        t0 = time.perf_counter()
+        one = [get_mapper(name).run(v, taus).pred for v in views] if name == "ratslam" else \
+            [mapper.run(v, taus).pred for v in views]
+        t_one = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        each = [[(get_mapper(name) if name == "ratslam" else mapper).run(v, np.array([t])).pred[0] for t in taus]
+                for v in views]
+        t_each = time.perf_counter() - t0
+        assert all(a.tolist() == b for a, b in zip(one, each)), name
+        print(f"{name:<10}{t_one:>12.3f}{t_each:>12.3f}{t_each / t_one:>8.1f}×{len(views) / t_one:>10.1f}")
+
+
+if __name__ == "__main__":
+    main()
