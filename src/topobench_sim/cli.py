@@ -234,6 +234,22 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_inspect(args: argparse.Namespace) -> int:
+    from topobench_sim.viz.inspect import inspect_case, inspect_failures
+
+    if args.out is not None and args.out.exists() and not args.force:
+        raise InputError(args.out, "already exists", "pass --force to overwrite it")
+    if args.failures:
+        path, n = inspect_failures(args.run, args.out, mapper=args.mapper, op=args.op, tau=args.tau, spawn=args.spawn)
+        print(f"{n} failures → {path or 'viewer'}")
+    elif args.case:
+        path = inspect_case(args.run, args.case, args.out, mapper=args.mapper, op=args.op, tau=args.tau, spawn=args.spawn)
+        print(f"wrote {path}" if path else "sent to the viewer")
+    else:
+        raise InputError(args.run, "nothing to inspect", "pass --case ID or --failures")
+    return 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -426,6 +442,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser("inspect", formatter_class=_Formatter, help="Rerun recording of a case or of all failures",
+                       description="Re-run a mapper on a case at an operating point and record, step by step, the\n"
+                                   "map and its graph, the test path, the test image beside the predicted, true and\n"
+                                   "distractor keyframes, similarity against τ, and the decisions. Open the .rrd with\n"
+                                   "the Rerun viewer (`rerun FILE.rrd`) or use --spawn.",
+                       epilog="examples:\n  topobench inspect out/demo/run --case office-cubicles-dusk-041-loop --mapper gm --out case.rrd\n"
+                              "  topobench inspect out/demo/run --failures --mapper pbu --op ao@0.90 --out failures.rrd")
+    p.add_argument("run", type=Path, help="run folder written by evaluate")
+    p.add_argument("--case", default=None, help="case id")
+    p.add_argument("--failures", action="store_true", help="every failed test case, grouped by type")
+    p.add_argument("--mapper", default=None, help="mapper of the run (default: the first)")
+    p.add_argument("--op", default="bla_max", choices=["bla_max", "ao@0.90", "ao@0.99"], help="operating point")
+    p.add_argument("--tau", type=float, default=None, help="a threshold instead of an operating point")
+    p.add_argument("--out", type=Path, default=None, help=".rrd file to write")
+    p.add_argument("--spawn", action="store_true", help="open the Rerun viewer instead")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_inspect)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")

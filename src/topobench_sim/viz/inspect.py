@@ -1,0 +1,221 @@
+"""`topobench inspect`: one Rerun recording of a case (or of every failure of a run) — the map and the
+mapper's graph, the test path, the current test image beside the predicted, true and distractor
+keyframes, the similarity against τ along the test sequence, and the decision at each step."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from topobench_sim.errors import InputError
+from topobench_sim.evaluate import SplitData
+from topobench_sim.io.results import read_results
+from topobench_sim.mappers import chain_graph_for, default_taus, get_mapper
+from topobench_sim.records import CASE_TYPES, Case
+from topobench_sim.scoring.success import prediction_success
+
+APP_ID = "topobench-sim"
+
+
+@dataclass(frozen=True)
+class Decision:
+    """A mapper's run on one case at one threshold, with what the viewer shows."""
+
+    case: Case
+    mapper: str
+    tau: float
+    per_frame: np.ndarray
+    nodes: np.ndarray
+    edges: np.ndarray
+    success: bool
+
+
+def _run(data: SplitData, case: Case, mapper_name: str, params: dict, tau: float, grid: int) -> Decision:
+    mapper = get_mapper(mapper_name, **params)
+    taus = default_taus(mapper, grid)
+    view = data.view(case)
+    out = mapper.run(view, taus)
+    ti = int(np.argmin(np.abs(taus - tau)))
+    nodes, edges = out.graphs[ti] if out.graphs is not None and out.graphs[ti] is not None else \
+        chain_graph_for(view.n_map, view.n_inter, out.per_frame[ti])
+    pred = int(out.pred[ti])
+    return Decision(case, mapper_name, float(taus[ti]), out.per_frame[ti], np.asarray(nodes), np.asarray(edges),
+                    prediction_success(pred, case.route_to_gt, data.split.params.d))
+
+
+def blueprint():
+    """Metric map and graph on the left; the four images, the similarity plot and the decisions on the right."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(rrb.Spatial3DView(origin="/", contents=["world/**"], name="map and test path"),
+                         rrb.GraphView(origin="graph", name="mapper's graph"), row_shares=[3, 2]),
+            rrb.Vertical(
+                rrb.Grid(rrb.Spatial2DView(origin="images/test", name="test keyframe"),
+                         rrb.Spatial2DView(origin="images/predicted", name="predicted"),
+                         rrb.Spatial2DView(origin="images/true", name="true place"),
+                         rrb.Spatial2DView(origin="images/distractor", name="best distractor")),
+                rrb.TimeSeriesView(origin="similarity", name="similarity vs τ"),
+                rrb.Horizontal(rrb.TextDocumentView(origin="case", name="case"),
+                               rrb.TextLogView(origin="decisions", name="decisions")),
+                row_shares=[3, 2, 2]),
+            column_shares=[2, 3]),
+        collapse_panels=True)
+
+
+def _image(img: np.ndarray):
+    import rerun as rr
+
+    return rr.Image(img).compress(jpeg_quality=90)
+
+
+def _log_case(rec, data: SplitData, d: Decision, frame0: int, case_index: int | None) -> int:
+    import rerun as rr
+
+    case = d.case
+    view = data.view(case)
+    n, i_, l_ = view.n_map, view.n_inter, view.n_test
+    xy = view.poses[:, :2]
+    z = np.zeros((len(xy), 1))
+    rec.set_time("frame", sequence=frame0)
+    if case_index is not None:
+        rec.set_time("case", sequence=case_index)
+    colours = np.array([[70, 130, 220]] * n + [[60, 200, 200]] * i_ + [[230, 120, 40]] * l_, np.uint8)
+    rec.log("world/keyframes", rr.Points3D(np.hstack([xy, z])[: n + i_], colors=colours[: n + i_], radii=0.06,
+                                          labels=[str(k) for k in range(n + i_)]))
+    rec.log("world/map_path", rr.LineStrips3D([np.hstack([xy[:n], z[:n]])], colors=[[70, 130, 220]], radii=0.02))
+    rec.log("world/test_path", rr.LineStrips3D([np.hstack([xy[n + i_:], z[n + i_:] + 0.02])], colors=[[230, 120, 40]],
+                                               radii=0.03))
+    gt_last = list(case.gt[-1])
+    if gt_last:
+        rec.log("world/true_place", rr.Points3D(np.hstack([xy[gt_last], z[gt_last] + 0.05]), colors=[[40, 200, 60]],
+                                                radii=0.15))
+    else:
+        rec.log("world/true_place", rr.Clear(recursive=False))
+    ids = [f"n{k}" for k in d.nodes]
+    rec.log("graph", rr.GraphNodes(node_ids=ids, positions=xy[d.nodes] * [1, -1] * 40, labels=[str(k) for k in d.nodes],
+                                   colors=colours[np.minimum(d.nodes, len(colours) - 1)]))
+    rec.log("graph", rr.GraphEdges(edges=[(f"n{a}", f"n{b}") for a, b in d.edges], graph_type="undirected"))
+    sim = view.test_sim
+    truth = f"true: {gt_last}" if gt_last else "novel place (correct answer: −1)"
+    pred = int(d.per_frame[-1])
+    rec.log("case", rr.TextDocument(
+        f"# {case.id}\n\n**{case.type}**, {case.variant}, env {case.env}\n\n"
+        f"S⁺ = {case.s_plus}, S⁻ = {case.s_minus}, r = {case.ratio}, distractor = {case.distractor}\n\n"
+        f"**{d.mapper}** at τ = {d.tau:.3g}: answer {pred} → {'SUCCESS' if d.success else 'FAILURE'} ({truth})",
+        media_type="text/markdown"))
+    if case.distractor is not None:
+        rec.log("images/distractor", _image(view.image(case.distractor)))
+    if gt_last:
+        rec.log("images/true", _image(view.image(gt_last[0])))
+    else:
+        rec.log("images/true", rr.Clear(recursive=False))
+    for t in range(l_):
+        frame = frame0 + t
+        rec.set_time("frame", sequence=frame)
+        if case_index is not None:
+            rec.set_time("case", sequence=case_index)
+        k = n + i_ + t
+        rec.log("images/test", _image(view.image(k)))
+        rec.log("world/robot", rr.Points3D([[xy[k, 0], xy[k, 1], 0.1]], colors=[[230, 60, 40]], radii=0.2))
+        best = int(np.argmax(sim[t]))
+        rec.log("similarity/best", rr.Scalars(float(sim[t, best])))
+        rec.log("similarity/tau", rr.Scalars(d.tau))
+        if case.gt[t]:
+            rec.log("similarity/true", rr.Scalars(float(sim[t, list(case.gt[t])].max())))
+        loc = int(d.per_frame[t])
+        if loc >= 0:
+            rec.log("images/predicted", _image(view.image(loc)))
+            rec.log("world/predicted", rr.Points3D([[xy[loc, 0], xy[loc, 1], 0.1]], colors=[[220, 40, 200]], radii=0.2))
+        else:
+            rec.log("images/predicted", rr.Clear(recursive=False))
+            rec.log("world/predicted", rr.Clear(recursive=False))
+        ok = "true place" if loc in case.gt[t] else ("—" if loc < 0 else "elsewhere")
+        rec.log("decisions", rr.TextLog(f"[{case.id}] step {t}: best node {best} (sim {sim[t, best]:.3f}); "
+                                        f"localized at {loc} ({ok})", level="INFO" if loc < 0 or ok == "true place" else "WARN"))
+    return frame0 + l_
+
+
+def _setup(run: Path, mapper: str | None):
+    res = read_results(run)
+    name = mapper or next(iter(res.mappers))
+    if name not in res.mappers:
+        raise InputError(run, f"mapper {name!r} is not in this run", f"the run has {', '.join(res.mappers)}")
+    splits = [SplitData(Path(p)) for p in res.params["splits"]]
+    doc = res.mappers[name]
+    if "predictions" in doc.get("params", {}):
+        raise InputError(run, f"{name!r} was scored from a predictions file", "inspect a mapper the run executed")
+    return res, name, doc, splits
+
+
+def _tau(doc: dict, op: str, tau: float | None, run: Path) -> float:
+    if tau is not None:
+        return tau
+    point = doc["operating_points"].get(op)
+    if point is None or point.get("tau") is None:
+        raise InputError(run, f"operating point {op!r} is undefined for this mapper", "pass --tau")
+    return float(point["tau"])
+
+
+def inspect_case(run: Path, case_id: str, out: Path | None, *, mapper: str | None = None, op: str = "bla_max",
+                 tau: float | None = None, spawn: bool = False) -> Path | None:
+    """Write (or show) one case's recording."""
+    import rerun as rr
+
+    res, name, doc, splits = _setup(run, mapper)
+    for data in splits:
+        case = next((c for c in data.split.cases if c.id == case_id), None)
+        if case is not None:
+            break
+    else:
+        raise InputError(case_id, "no such case in the run's splits", "case ids are in cases.jsonl")
+    d = _run(data, case, name, doc.get("params", {}), _tau(doc, op, tau, run), int(res.params.get("grid") or 101))
+    rec = rr.RecordingStream(APP_ID, recording_id=f"{case.id}-{name}")
+    target = _target(rec, out, spawn)
+    rec.send_blueprint(blueprint())
+    _log_case(rec, data, d, 0, None)
+    rec.flush()
+    return target
+
+
+def _target(rec, out: Path | None, spawn: bool) -> Path | None:
+    if spawn:
+        rec.spawn()
+        return None
+    if out is None:
+        raise InputError("inspect", "nowhere to write", "pass --out FILE.rrd or --spawn")
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    rec.save(str(out))
+    return Path(out)
+
+
+def inspect_failures(run: Path, out: Path | None, *, mapper: str | None = None, op: str = "bla_max",
+                     tau: float | None = None, spawn: bool = False, limit: int | None = None) -> tuple[Path | None, int]:
+    """Every failed test case of a mapper at an operating point in one recording, grouped by type."""
+    import rerun as rr
+
+    res, name, doc, splits = _setup(run, mapper)
+    t = _tau(doc, op, tau, run)
+    grid = int(res.params.get("grid") or 101)
+    z = np.load(Path(run) / "predictions" / f"{name}.npz")
+    ti = int(np.argmin(np.abs(z["taus"] - t)))
+    pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
+    failures = []
+    for data in splits:
+        for c in data.split.cases:
+            if c.role == "test" and not prediction_success(int(pred[c.id]), c.route_to_gt, data.split.params.d):
+                failures.append((CASE_TYPES.index(c.type), c.id, data, c))
+    failures.sort(key=lambda f: (f[0], f[1]))
+    if limit is not None:
+        failures = failures[:limit]
+    rec = rr.RecordingStream(APP_ID, recording_id=f"failures-{name}-{op}")
+    target = _target(rec, out, spawn)
+    rec.send_blueprint(blueprint())
+    frame = 0
+    for idx, (_, _, data, case) in enumerate(failures):
+        frame = _log_case(rec, data, _run(data, case, name, doc.get("params", {}), t, grid), frame, idx)
+    rec.flush()
+    return target, len(failures)

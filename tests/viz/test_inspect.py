@@ -1,0 +1,79 @@
+"""Rerun recordings, read back with rerun's own reader: entity paths and frames logged."""
+
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import pytest
+from rerun.chunk import RrdReader
+
+from topobench_sim.io.results import read_results
+
+TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+
+
+def run(*args):
+    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    from tests.conftest import EXAMPLE_SPLIT
+
+    out = tmp_path_factory.mktemp("viz") / "run"
+    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,ratslam", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def rows_per_entity(path: Path) -> Counter:
+    """Rows logged on the 'frame' timeline per entity path (static data excluded)."""
+    counts = Counter()
+    for chunk in RrdReader(str(path)).stream():
+        if not chunk.is_static and "frame" in chunk.timeline_names:
+            counts[str(chunk.entity_path)] += chunk.num_rows
+    return counts
+
+
+def test_a_case_recording_has_every_view_and_one_test_image_per_step(run_dir, tmp_path):
+    out = tmp_path / "case.rrd"
+    r = run("inspect", str(run_dir), "--case", "revisit-44-loop", "--mapper", "gm", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    rows = rows_per_entity(out)
+    for entity in ("/world/keyframes", "/world/test_path", "/graph", "/images/test", "/images/true",
+                   "/images/distractor", "/similarity/best", "/similarity/tau", "/decisions", "/case"):
+        assert entity in rows, (entity, sorted(rows))
+    assert rows["/images/test"] == 10 and rows["/similarity/best"] == 10 and rows["/decisions"] == 10
+    reader = RrdReader(str(out))
+    assert len(reader.recordings()) == 1
+
+
+def test_failures_recording_steps_through_every_failed_test_case(run_dir, tmp_path):
+    import numpy as np
+
+    from topobench_sim.io.split import read_split
+    from topobench_sim.scoring.success import prediction_success
+    from tests.conftest import EXAMPLE_SPLIT
+
+    out = tmp_path / "fail.rrd"
+    r = run("inspect", str(run_dir), "--failures", "--mapper", "gm", "--op", "ao@0.90", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    n = int(r.stdout.split()[0])
+    res = read_results(run_dir)
+    tau = res.mappers["gm"]["operating_points"]["ao@0.90"]["tau"]
+    z = np.load(run_dir / "predictions" / "gm.npz")
+    ti = int(np.argmin(np.abs(z["taus"] - tau)))
+    split = read_split(EXAMPLE_SPLIT)
+    pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
+    want = sum(1 for c in split.cases if c.role == "test" and not prediction_success(pred[c.id], c.route_to_gt, 3.0))
+    assert n == want > 0
+    rows = rows_per_entity(out)
+    assert rows["/images/test"] == 10 * n and rows["/case"] == n
+
+
+def test_inspect_errors_are_one_line(run_dir, tmp_path):
+    r = run("inspect", str(run_dir), "--case", "no-such-case", "--out", str(tmp_path / "x.rrd"))
+    assert r.returncode == 2 and "no such case" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    r = run("inspect", str(run_dir), "--case", "revisit-44-loop", "--mapper", "fabmap", "--out", str(tmp_path / "x.rrd"))
+    assert r.returncode == 2 and "not in this run" in r.stderr
