@@ -250,6 +250,33 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import staged_dir
+    from topobench_sim.report.compare import failure_strip, html_page, merged_mappers, summaries_from_docs, worst_failures
+    from topobench_sim.report.curves import curves_png
+    from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
+
+    docs = merged_mappers(args.runs)
+    table = table_ii_markdown(docs)
+    with staged_dir(args.out, args.force) as tmp:
+        (tmp / "table.md").write_text(table, encoding="utf-8")
+        (tmp / "table.tex").write_text(table_ii_latex(docs), encoding="utf-8")
+        curves_png(summaries_from_docs(docs), {k: d.get("score_range") for k, d in docs.items()}, tmp / "curves.png")
+        strips = []
+        for run in args.runs:
+            for name, doc in merged_mappers([run]).items():
+                if "predictions" in doc.get("params", {}):
+                    continue
+                label = name if len(args.runs) == 1 else f"{name}@{run.name}"
+                strip = failure_strip(worst_failures(run, name, args.worst), tmp / f"failures-{label}.png")
+                if strip is not None:
+                    strips.append((label, strip))
+        (tmp / "index.html").write_text(html_page(args.title, table, tmp / "curves.png", strips), encoding="utf-8")
+    print(table, end="")
+    print(f"\nwrote {args.out}/index.html, table.md, table.tex, curves.png and {len(strips)} failure strips")
+    return 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -460,6 +487,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spawn", action="store_true", help="open the Rerun viewer instead")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_inspect)
+
+    p = sub.add_parser("report", formatter_class=_Formatter, help="compare runs: one table, one set of curves, an HTML page",
+                       epilog="example:\n  topobench report out/demo/run out/other-run --out out/report")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders written by evaluate")
+    p.add_argument("--out", type=Path, required=True, help="folder for index.html, table.md, table.tex, curves.png")
+    p.add_argument("--title", default="TOPO-Bench-Sim report")
+    p.add_argument("--worst", type=int, default=4, help="failures shown per mapper")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")

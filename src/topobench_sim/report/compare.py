@@ -1,0 +1,129 @@
+"""`topobench report`: several runs side by side — one Table II, one set of curves, and an HTML page
+with both and a strip of the worst failures (test image, what the mapper chose, the true place)."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+from typing import Sequence
+
+import cv2
+import numpy as np
+
+from topobench_sim.io.results import read_results
+from topobench_sim.records import CASE_TYPES
+from topobench_sim.scoring.success import prediction_success
+
+
+def merged_mappers(runs: Sequence[Path]) -> dict[str, dict]:
+    """Every mapper of every run, named `mapper` (one run) or `mapper@run` (several)."""
+    out = {}
+    for run in runs:
+        res = read_results(run)
+        for name, doc in res.mappers.items():
+            out[name if len(runs) == 1 else f"{name}@{Path(run).name}"] = doc
+    return out
+
+
+def summaries_from_docs(docs: dict[str, dict]):
+    """Rebuild score summaries (for the curves) from results.json documents."""
+    from topobench_sim.scoring.operating_points import OperatingPoint
+    from topobench_sim.scoring.rates import figures
+    from topobench_sim.scoring.summary import ScoreSummary, SweepRow
+
+    def fig(d):
+        return None if d is None else figures([d["types"][t]["k"] for t in CASE_TYPES], [d["types"][t]["n"] for t in CASE_TYPES])
+
+    out = {}
+    for name, doc in docs.items():
+        sweep = tuple(SweepRow(r["tau"], fig(r["val"]), fig(r["test"])) for r in doc["sweep"])
+        ops = {k: OperatingPoint(k, v["tau"], v["in_tolerance"], fig(v["val"]), fig(v["test"]), v["note"])
+               for k, v in doc["operating_points"].items()}
+        out[name] = ScoreSummary(ops["bla_max"].test if "bla_max" in ops else None, doc.get("headline", ""), sweep, ops)
+    return out
+
+
+def _thumb(path: Path, width: int = 160) -> np.ndarray:
+    img = cv2.imread(str(path))
+    if img is None:
+        return np.zeros((width * 3 // 4, width, 3), np.uint8)
+    return cv2.resize(img, (width, int(round(img.shape[0] * width / img.shape[1]))), interpolation=cv2.INTER_AREA)
+
+
+def worst_failures(run: Path, mapper: str, n: int = 6, op: str = "bla_max") -> list[dict]:
+    """Failed test cases ranked by how wrong they were: a false accept of a novel place by its
+    similarity, a wrong revisit by the route distance of the chosen node from the truth."""
+    from topobench_sim.evaluate import SplitData
+
+    res = read_results(run)
+    tau = res.mappers[mapper]["operating_points"][op]["tau"]
+    if tau is None:
+        return []
+    z = np.load(Path(run) / "predictions" / f"{mapper}.npz")
+    ti = int(np.argmin(np.abs(z["taus"] - tau)))
+    pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
+    found = []
+    for sp in res.params["splits"]:
+        data = SplitData(Path(sp))
+        for c in data.split.cases:
+            p = int(pred[c.id])
+            if c.role != "test" or prediction_success(p, c.route_to_gt, data.split.params.d):
+                continue
+            view = data.view(c)
+            if c.is_revisit:
+                badness = 1e3 if p < 0 else float(c.route_to_gt[p])
+            else:
+                badness = float(view.test_sim[-1, p])
+            found.append({"case": c.id, "type": c.type, "pred": p, "badness": badness,
+                          "test": view.image_paths[-1], "chosen": view.image_paths[p] if p >= 0 else None,
+                          "true": view.image_paths[c.gt[-1][0]] if c.gt[-1] else None})
+    found.sort(key=lambda f: -f["badness"])
+    return found[:n]
+
+
+def failure_strip(fails: list[dict], path: Path) -> Path | None:
+    """A PNG: per failure a row of test image | chosen keyframe | true keyframe, labelled."""
+    if not fails:
+        return None
+    rows = []
+    for f in fails:
+        tiles = []
+        for key, label in (("test", "test"), ("chosen", f"chose {f['pred']}"), ("true", "true place")):
+            t = _thumb(f[key]) if f[key] is not None else np.full((120, 160, 3), 40, np.uint8)
+            if f[key] is None:
+                cv2.putText(t, "new place" if key == "chosen" else "(novel)", (30, 64), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                            (220, 220, 220), 1, cv2.LINE_AA)
+            cv2.rectangle(t, (0, 0), (t.shape[1], 14), (0, 0, 0), -1)
+            cv2.putText(t, f"{label}", (3, 11), cv2.FONT_HERSHEY_SIMPLEX, 0.35, (255, 255, 255), 1, cv2.LINE_AA)
+            tiles.append(t)
+        h = min(t.shape[0] for t in tiles)
+        row = np.concatenate([t[:h] for t in tiles], axis=1)
+        head = np.zeros((16, row.shape[1], 3), np.uint8)
+        cv2.putText(head, f"{f['type']}  {f['case']}", (3, 12), cv2.FONT_HERSHEY_SIMPLEX, 0.38, (255, 255, 255), 1,
+                    cv2.LINE_AA)
+        rows.append(np.concatenate([head, row], axis=0))
+    w = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, 0), (0, w - r.shape[1]), (0, 0))) for r in rows]
+    cv2.imwrite(str(path), np.concatenate(rows, axis=0))
+    return Path(path)
+
+
+def html_page(title: str, table_md: str, curves: Path, strips: list[tuple[str, Path]]) -> str:
+    """A self-contained HTML page: the table, the curves and the failure strips (images inlined)."""
+    def img(p: Path) -> str:
+        return f'<img src="data:image/png;base64,{base64.b64encode(Path(p).read_bytes()).decode()}">'
+
+    lines = [ln for ln in table_md.splitlines() if ln.startswith("|")]
+    rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines if not set(ln) <= set("|-")]
+    table = "<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in rows[0]) + "</tr>" + "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows[1:]) + "</table>"
+    notes = "".join(f"<p>{html.escape(ln)}</p>" for ln in table_md.splitlines() if ln and not ln.startswith("|"))
+    fails = "".join(f"<h3>{html.escape(name)}</h3>{img(p)}" for name, p in strips)
+    return f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title><style>
+body{{font-family:sans-serif;margin:24px;color:#222}} table{{border-collapse:collapse;font-size:13px}}
+td,th{{border:1px solid #ccc;padding:3px 7px;text-align:right}} th{{background:#f0f0f0}} td:first-child{{text-align:left}}
+img{{max-width:100%}} h3{{margin-bottom:4px}}</style></head><body>
+<h1>{html.escape(title)}</h1><h2>Table II</h2>{table}{notes}<h2>Curves</h2>{img(curves)}
+<h2>Worst failures at BLA_max</h2>{fails}</body></html>
+"""

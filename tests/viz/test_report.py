@@ -1,0 +1,29 @@
+"""`topobench report`: runs side by side in one table, one set of curves, an HTML page."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+
+
+def run(*args):
+    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+
+
+def test_report_merges_two_runs(tmp_path):
+    from tests.conftest import EXAMPLE_SPLIT
+
+    a, b = tmp_path / "run-a", tmp_path / "run-b"
+    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm", "--out", str(a), "--quiet").returncode == 0
+    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "sm-med,pbu", "--out", str(b), "--quiet").returncode == 0
+    out = tmp_path / "report"
+    r = run("report", str(a), str(b), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    table = (out / "table.md").read_text()
+    for row in ("| gm@run-a |", "| sm-med@run-b |", "| pbu@run-b |"):
+        assert row in table
+    page = (out / "index.html").read_text()
+    assert page.count("<tr>") == 4 and page.count("data:image/png;base64,") >= 2
+    assert (out / "curves.png").read_bytes()[:4] == b"\x89PNG"
+    assert any(p.name.startswith("failures-") for p in out.iterdir())
