@@ -4,7 +4,6 @@ table.tex, curves.png (DESIGN §2)."""
 
 from __future__ import annotations
 
-import csv
 import io
 import time
 from dataclasses import dataclass
@@ -12,12 +11,10 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-import yaml
-
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import dumps_json, staged_dir
 from topobench_sim.io.descriptors import read_descriptors
-from topobench_sim.io.fields import Fields
+from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.outcomes import read_predictions
 from topobench_sim.io.results import Results, run_record, stable_provenance, sweep_csv_text
 from topobench_sim.io.split import read_split
@@ -44,12 +41,7 @@ class Suite:
 def load_suite(path: Path) -> Suite:
     """Read an evaluation suite (eval/*.yaml); unknown keys are errors."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "suite not found", "shipped suites are in eval/")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_yaml(path, "suite", "eval/")
     f = Fields(data, path)
     f.reject_unknown({"name", "mappers", "grid", "reference"})
     mappers = f.obj("mappers").data

@@ -1,6 +1,5 @@
 """Mining, on two rendered traversals of one world: the revisit and the twin-induced A.O. case are found."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -1,6 +1,5 @@
 """Traversal folders: round trip and one-line errors naming file and field."""
 
-import shutil
 from pathlib import Path
 
 import pytest

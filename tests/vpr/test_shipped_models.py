@@ -1,6 +1,5 @@
 """Each shipped model through its real path (onnxruntime for the learned ones) on real images."""
 
-import io
 import zipfile
 from pathlib import Path
 

@@ -1,6 +1,5 @@
 """Worlds: the same recipe gives the same world; twins copy their source, less so at lower fidelity."""
 
-from dataclasses import replace
 
 import numpy as np
 
@@ -49,7 +48,7 @@ def test_exact_twin_copies_materials_and_objects():
 def test_twin_across_the_corridor_is_turned_round():
     world = build_world(_recipe(twins=(TwinSpec("room-0", "room-1", 1.0),)))
     assert _contents(world, "room-1") == _contents(world, "room-0")
-    src, dst = world.plan.region("room-0"), world.plan.region("room-1")
+    dst = world.plan.region("room-1")
     for e in world.elements:
         if e.region == "room-1":
             for b in e.boxes:  # every box stays inside the target room

@@ -18,7 +18,7 @@ from topobench_sim.ambiguity.roles import assign_roles
 from topobench_sim.errors import InputError
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
-from topobench_sim.io.atomic import dumps_json, write_json_atomic, write_text_atomic
+from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams

@@ -7,10 +7,8 @@ import hashlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import yaml
-
 from topobench_sim.errors import InputError
-from topobench_sim.io.fields import Fields
+from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.records import CASE_TYPES, VARIANTS
 from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
 
@@ -98,12 +96,7 @@ def _scene_path(text: str, recipe_path: Path) -> Path:
 def load_generator(path: Path) -> GeneratorRecipe:
     """Read and validate a generator recipe."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "recipe not found", "shipped recipes are in generators/")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_yaml(path, "recipe", "generators/")
     f = Fields(data, path)
     f.reject_unknown(_KEYS)
     scenes = f.list("scenes")

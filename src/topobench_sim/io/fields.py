@@ -23,6 +23,19 @@ def load_json(path: Path) -> Any:
         raise InputError(path, f"not valid JSON: {exc}", "fix the syntax") from None
 
 
+def load_yaml(path: Path, what: str = "file", where: str = "") -> Any:
+    """Parse a YAML recipe, turning a missing file or a syntax error into one line."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, f"{what} not found", f"check the path{' (shipped ones are in ' + where + ')' if where else ''}")
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+
+
 class Fields:
     """A view of one JSON object; `where` names it inside the file (e.g. 'line 3')."""
 

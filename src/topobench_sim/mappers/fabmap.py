@@ -10,7 +10,6 @@ posterior of the best map place. Numbers from shared/reference/baselines.md.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Sequence
 
 import cv2

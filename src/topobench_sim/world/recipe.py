@@ -5,10 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
-from topobench_sim.errors import InputError
-from topobench_sim.io.fields import Fields
+from topobench_sim.io.fields import Fields, load_yaml
 
 LAYOUTS = ("corridor", "office", "apartment")
 PALETTES = ("neutral", "warm", "cool", "mixed")
@@ -87,10 +84,5 @@ def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
 def load_recipe(path: Path) -> SceneRecipe:
     """Read a scene recipe YAML file."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "recipe not found", "check the path (shipped recipes are in scenes/)")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_yaml(path, "recipe", "scenes/")
     return recipe_from_dict(data, path)
