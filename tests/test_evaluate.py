@@ -91,3 +91,21 @@ def test_fabmap_without_training_traversals_says_so(example_split, tmp_path):
     r = run("evaluate", str(example_split), "--mappers", "fabmap", "--out", str(tmp_path / "f"), "--quiet")
     assert r.returncode == 2 and "FAB-MAP needs training traversals" in r.stderr
     assert not (tmp_path / "f").exists()
+
+
+def test_another_vpr_model_recomputes_the_similarities(example_split, tmp_path):
+    import shutil
+
+    split = tmp_path / "split"  # embedding writes descriptors into the split: use a copy
+    shutil.copytree(example_split, split)
+    out = tmp_path / "seq"
+    r = run("evaluate", str(split), "--mappers", "gm", "--model", "seqslam", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    res = read_results(out)
+    assert res.params["model"] == "seqslam"
+    ref = np.load(out / "predictions" / "gm.npz")["pred"]
+    assert ref.shape == (38, 101)
+    # The thumbnails are colour swatches: their SeqSLAM similarities differ from the example's descriptors.
+    shipped = np.array([[int(p) for p in line.split(",")[2:]] for line in
+                        (example_split / "predictions.csv").read_text().splitlines()[1:]]).reshape(38, 101)
+    assert not np.array_equal(ref, shipped)

@@ -81,3 +81,33 @@ def test_effnet_weights_classify_the_tokyo_street(tmp_path):
         x = ((x - 127.0) / 128.0).transpose(2, 0, 1)[None]
         top5 = set(np.argsort(-sess.run(None, {"image": x})[0][0])[:5].tolist())
         assert top5 & street, top5
+
+
+@pytest.fixture(scope="module")
+def rendered_views():
+    """The same three views of a room by day and under slightly dimmer, warmer light; and three views of
+    another room across the corridor."""
+    from topobench_sim.render import camera_model
+    from topobench_sim.render.pyrender_backend import PyrenderRenderer
+    from topobench_sim.world import CameraSpec, Condition, SceneRecipe, build_world
+
+    recipe = SceneRecipe(name="vpr", layout="corridor", size=(16.0, 10.0), seed=9, rooms=4, furniture_density=0.9,
+                         camera=CameraSpec(160, 120, 75.0, 1.3))
+    world = build_world(recipe)
+    cam = camera_model(recipe.camera)
+
+    def poses(rid):
+        cx, cy = world.plan.region(rid).center
+        return np.array([(cx - 1, cy, 1.3, 0.4), (cx + 1, cy + 0.5, 1.3, 2.2), (cx, cy - 0.5, 1.3, -1.0)])
+
+    day = PyrenderRenderer(world, Condition("day"), cam)
+    dim = PyrenderRenderer(world, Condition("day", intensity=0.85, tint=(1.0, 0.95, 0.9)), cam)
+    return day.render(poses("room-0")), dim.render(poses("room-0")), day.render(poses("room-1"))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_rendered_view_under_a_small_lighting_change_beats_another_place(models, rendered_views, name):
+    a, b, other = (models[name].embed(v) for v in rendered_views)
+    same = np.sum(a * b, axis=1)
+    different = np.sum(a * other, axis=1)
+    assert np.all(same > different), (same, different)
