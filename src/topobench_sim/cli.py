@@ -277,6 +277,28 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+IMPORT_FORMATS = ("tum", "openloris", "kitti", "euroc", "folder")
+
+
+def _cmd_import(args: argparse.Namespace) -> int:
+    from topobench_sim.adapters import interchange
+    from topobench_sim.adapters.core import ImportReport
+
+    fn = {"tum": interchange.import_tum, "openloris": interchange.import_openloris, "kitti": interchange.import_kitti,
+          "euroc": interchange.import_euroc, "folder": interchange.import_folder}[args.format]
+    kwargs = {"force": args.force, "stride_m": args.stride_m}
+    if args.format == "kitti":
+        kwargs.update(sequence=args.sequence or "00", camera=args.camera or "image_0")
+    if args.format == "euroc" and args.camera:
+        kwargs["camera"] = args.camera
+    report = ImportReport()
+    trav = fn(args.root, args.out, report=report, **kwargs)
+    for line in report.lines():
+        print(line)
+    print(f"{trav.name}: {len(trav.frames)} frames, {trav.frames[-1].s:.1f} m → {args.out}")
+    return 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -496,6 +518,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--worst", type=int, default=4, help="failures shown per mapper")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("import", formatter_class=_Formatter, help="read a real dataset into a traversal folder",
+                       description="Read a dataset in its published layout (docs/datasets.md): images associated with\n"
+                                   "ground truth by time (interpolation and slerp, 0.5 s gap limit), yaw from the\n"
+                                   "orientation or from travel, our z-up frame, travelled distance; every dropped\n"
+                                   "frame is reported.",
+                       epilog="examples:\n  topobench import openloris data/office1-1 --out traversals/office1-1\n"
+                              "  topobench import kitti data/kitti --sequence 05 --out traversals/kitti-05 --stride-m 1")
+    p.add_argument("format", choices=IMPORT_FORMATS)
+    p.add_argument("root", type=Path, help="the dataset (sequence) folder")
+    p.add_argument("--out", type=Path, required=True, help="traversal folder to write")
+    p.add_argument("--sequence", default=None, help="sequence (KITTI)")
+    p.add_argument("--camera", default=None, help="camera folder (KITTI image_0, EuRoC cam0)")
+    p.add_argument("--stride-m", type=float, default=None, help="keep one frame per this many metres of travel")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_import)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")
