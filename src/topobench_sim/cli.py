@@ -277,19 +277,21 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-IMPORT_FORMATS = ("tum", "openloris", "kitti", "euroc", "folder")
+IMPORT_FORMATS = ("openloris", "robotcar", "rawseeds", "rellis3d", "rover", "tum", "kitti", "euroc", "folder")
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
-    from topobench_sim.adapters import interchange
+    from topobench_sim.adapters import field_datasets, interchange
     from topobench_sim.adapters.core import ImportReport
 
     fn = {"tum": interchange.import_tum, "openloris": interchange.import_openloris, "kitti": interchange.import_kitti,
-          "euroc": interchange.import_euroc, "folder": interchange.import_folder}[args.format]
+          "euroc": interchange.import_euroc, "folder": interchange.import_folder,
+          "robotcar": field_datasets.import_robotcar, "rawseeds": field_datasets.import_rawseeds,
+          "rellis3d": field_datasets.import_rellis3d, "rover": field_datasets.import_rover}[args.format]
     kwargs = {"force": args.force, "stride_m": args.stride_m}
     if args.format == "kitti":
         kwargs.update(sequence=args.sequence or "00", camera=args.camera or "image_0")
-    if args.format == "euroc" and args.camera:
+    if args.format in ("euroc", "robotcar", "rawseeds", "rover") and args.camera:
         kwargs["camera"] = args.camera
     report = ImportReport()
     trav = fn(args.root, args.out, report=report, **kwargs)
