@@ -277,23 +277,25 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-IMPORT_FORMATS = ("openloris", "robotcar", "rawseeds", "rellis3d", "rover", "tum", "kitti", "euroc", "rosbag", "folder")
+IMPORT_FORMATS = ("openloris", "robotcar", "rawseeds", "rellis3d", "rover", "tum", "kitti", "euroc", "rosbag", "habitat", "folder")
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
-    from topobench_sim.adapters import field_datasets, interchange, rosbag
+    from topobench_sim.adapters import field_datasets, habitat, interchange, rosbag
     from topobench_sim.adapters.core import ImportReport
 
     fn = {"tum": interchange.import_tum, "openloris": interchange.import_openloris, "kitti": interchange.import_kitti,
           "euroc": interchange.import_euroc, "folder": interchange.import_folder,
           "robotcar": field_datasets.import_robotcar, "rawseeds": field_datasets.import_rawseeds,
           "rellis3d": field_datasets.import_rellis3d, "rover": field_datasets.import_rover,
-          "rosbag": rosbag.import_rosbag}[args.format]
+          "rosbag": rosbag.import_rosbag, "habitat": habitat.import_habitat}[args.format]
     kwargs = {"force": args.force, "stride_m": args.stride_m}
     if args.format == "kitti":
         kwargs.update(sequence=args.sequence or "00", camera=args.camera or "image_0")
     if args.format in ("euroc", "robotcar", "rawseeds", "rover", "rosbag") and args.camera:
         kwargs["camera"] = args.camera
+    if args.format in ("habitat", "folder") and args.poses is not None:
+        kwargs["poses"] = args.poses
     report = ImportReport()
     trav = fn(args.root, args.out, report=report, **kwargs)
     for line in report.lines():
@@ -534,6 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="traversal folder to write")
     p.add_argument("--sequence", default=None, help="sequence (KITTI)")
     p.add_argument("--camera", default=None, help="camera folder (KITTI image_0, EuRoC cam0) or image topic (rosbag)")
+    p.add_argument("--poses", type=Path, default=None, help="pose file (folder: TUM; habitat: TUM trajectory in habitat's frame)")
     p.add_argument("--stride-m", type=float, default=None, help="keep one frame per this many metres of travel")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_import)
