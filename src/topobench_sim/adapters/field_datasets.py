@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from topobench_sim.adapters.core import (ImportReport, PoseTrack, associate, check_track, default_intrinsics,
                                          image_size, write_imported, yaw_from_travel)
-from topobench_sim.adapters.interchange import _images_list, _rows, read_tum
+from topobench_sim.adapters.interchange import _check_images, _images_list, _rows, read_tum
 from topobench_sim.errors import InputError
 
 INS_HEADER = ["timestamp", "ins_status", "latitude", "longitude", "altitude", "northing", "easting", "down",
@@ -58,9 +58,7 @@ def import_robotcar(root: Path, out: Path, *, camera: str = "centre", force: boo
     if np.any(np.diff(t_us) < 0):
         raise InputError(stamps, "timestamps out of order", "sort by time")
     files = [root / "stereo" / camera / f"{t}.png" for t in t_us]
-    for f in files:
-        if not f.is_file():
-            raise InputError(stamps, f"image {f.name} is listed but absent", "re-download the chunk")
+    _check_images(files, stamps)
     keep, xyz, yaw = associate(t_us * 1e-6, track, report=report)
     files = [f for f, k in zip(files, keep) if k]
     w, h = image_size(files[0])
@@ -170,9 +168,7 @@ def import_rover(root: Path, out: Path, *, camera: str | None = None, force: boo
     report = report or ImportReport()
     report.found = f"ROVER {cam.name}/rgb.txt + {gt.relative_to(root)}"
     t, files = _images_list(cam / "rgb.txt", cam)
-    for f in files:
-        if not f.is_file():
-            raise InputError(cam / "rgb.txt", f"image {f.name} is listed but absent", "re-download the recording")
+    _check_images(files, cam / "rgb.txt")
     keep, xyz, _ = associate(t, track, report=report)
     files = [f for f, k in zip(files, keep) if k]
     yaw = yaw_from_travel(xyz)
