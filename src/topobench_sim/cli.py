@@ -327,7 +327,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="topobench", formatter_class=_Formatter,
         description="Benchmark topological mappers under perceptual aliasing.",
-        epilog="example:\n  topobench score tests/data/example-split/outcomes.csv")
+        epilog=("the whole flow (what `make demo` runs):\n"
+                "  topobench generate generators/demo.yaml --out out/demo/split --jobs 2\n"
+                "  topobench evaluate out/demo/split --suite eval/topobench.yaml --out out/demo/run --jobs 2\n"
+                "  topobench inspect out/demo/run --failures --mapper gm --out out/demo/failures-gm.rrd\n"
+                "  topobench report out/demo/run --out out/demo/report\n"
+                "each command's --help has its own examples"))
     parser.add_argument("--version", action="version", version=f"topobench {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
