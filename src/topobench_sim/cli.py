@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from topobench_sim import __version__
+from topobench_sim.adapters import FORMATS
 from topobench_sim.errors import InputError
 
 log = logging.getLogger("topobench_sim")
@@ -198,6 +199,15 @@ def _cmd_sheet(args: argparse.Namespace) -> int:
 
 def _cmd_generate(args: argparse.Namespace) -> int:
     from topobench_sim.generate.pipeline import generate
+    from topobench_sim.generate.real import generate_real, is_real_recipe
+
+    if is_real_recipe(args.recipe):
+        result = generate_real(args.recipe, args.out, args.data, force=args.force, progress=not args.quiet)
+        print("type  cases")
+        for t, n in result["counts"].items():
+            print(f"{t:<6}{n:>6}")
+        print(f"from {len(result['per_map'])} map(s) → {args.out}")
+        return 0
 
     report = generate(args.recipe, args.out, jobs=args.jobs, force=args.force, progress=not args.quiet)
     print("type  target  achieved")
@@ -277,18 +287,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-IMPORT_FORMATS = ("openloris", "robotcar", "rawseeds", "rellis3d", "rover", "tum", "kitti", "euroc", "rosbag", "habitat", "folder")
-
-
 def _cmd_import(args: argparse.Namespace) -> int:
-    from topobench_sim.adapters import field_datasets, habitat, interchange, rosbag
+    from topobench_sim.adapters import importers
     from topobench_sim.adapters.core import ImportReport
 
-    fn = {"tum": interchange.import_tum, "openloris": interchange.import_openloris, "kitti": interchange.import_kitti,
-          "euroc": interchange.import_euroc, "folder": interchange.import_folder,
-          "robotcar": field_datasets.import_robotcar, "rawseeds": field_datasets.import_rawseeds,
-          "rellis3d": field_datasets.import_rellis3d, "rover": field_datasets.import_rover,
-          "rosbag": rosbag.import_rosbag, "habitat": habitat.import_habitat}[args.format]
+    fn = importers()[args.format]
     kwargs = {"force": args.force, "stride_m": args.stride_m}
     if args.format == "kitti":
         kwargs.update(sequence=args.sequence or "00", camera=args.camera or "image_0")
@@ -454,10 +457,12 @@ def build_parser() -> argparse.ArgumentParser:
                                    "with the reference VPR model (whitened on training worlds), keep those in the\n"
                                    "requested ratio bands, and adjust twin fidelity in further rounds until the\n"
                                    "counts are filled. An interrupted run resumes when started again.",
-                       epilog="example:\n  topobench generate generators/demo.yaml --out out/demo-split --jobs 2")
+                       epilog="examples:\n  topobench generate generators/demo.yaml --out out/demo-split --jobs 2\n"
+                              "  topobench generate generators/real-openloris.yaml --data ~/data/openloris --out out/openloris")
     p.add_argument("recipe", type=Path)
     p.add_argument("--out", type=Path, required=True, help="split folder")
     p.add_argument("--jobs", type=int, default=1, help="render in this many local processes")
+    p.add_argument("--data", type=Path, default=None, help="downloaded dataset root, for generators/real-*.yaml recipes")
     p.add_argument("--force", action="store_true", help="discard an existing split and start over")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_generate)
@@ -536,7 +541,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "frame is reported.",
                        epilog="examples:\n  topobench import openloris data/office1-1 --out traversals/office1-1\n"
                               "  topobench import kitti data/kitti --sequence 05 --out traversals/kitti-05 --stride-m 1")
-    p.add_argument("format", choices=IMPORT_FORMATS)
+    p.add_argument("format", choices=FORMATS)
     p.add_argument("root", type=Path, help="the dataset (sequence) folder")
     p.add_argument("--out", type=Path, required=True, help="traversal folder to write")
     p.add_argument("--sequence", default=None, help="sequence (KITTI)")

@@ -112,5 +112,7 @@ def test_refuses_a_folder_that_is_not_a_generation(recipe, tmp_path):
 
 
 def test_shipped_generator_recipes_load():
+    from topobench_sim.generate.real import is_real_recipe, load_real
+
     for p in sorted((ROOT / "generators").glob("*.yaml")):
-        assert load_generator(p).cases
+        assert load_real(p).pairs if is_real_recipe(p) else load_generator(p).cases
