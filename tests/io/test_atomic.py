@@ -41,3 +41,12 @@ def test_force_replaces_the_whole_folder(tmp_path):
 def test_atomic_file_write_leaves_no_temp(tmp_path):
     write_text_atomic(tmp_path / "a" / "b.txt", "x")
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["b.txt"]
+
+
+def test_leftovers_of_a_killed_writer_are_removed_on_the_next_write(tmp_path):
+    (tmp_path / ".run.tmp-99999").mkdir()
+    (tmp_path / ".run.tmp-99999" / "half.txt").write_text("half")
+    (tmp_path / ".other.tmp-1").mkdir()
+    with staged_dir(tmp_path / "run") as tmp:
+        (tmp / "a.txt").write_text("a")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".other.tmp-1", "run"]

@@ -18,7 +18,7 @@ from topobench_sim.ambiguity.roles import assign_roles
 from topobench_sim.errors import InputError
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
-from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
+from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams
@@ -117,6 +117,8 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
             if prev.get("recipe_digest") != recipe.digest():
                 raise InputError(out, "holds an interrupted generation of another recipe", "pass --force to start over")
             log.info("resuming the generation in %s", out)
+            for folder in {p.parent for p in out.rglob(".*.tmp-*")} | {p.parent for p in out.rglob(".*.old-*")}:
+                remove_stale_temporaries(folder)
         else:
             raise InputError(out, "exists and is not an interrupted generation", "choose another --out or pass --force")
     write_json_atomic(state, {"recipe": recipe.name, "recipe_digest": recipe.digest()})

@@ -43,6 +43,13 @@ def write_json_atomic(path: Path, obj: object) -> None:
     write_text_atomic(path, dumps_json(obj))
 
 
+def remove_stale_temporaries(folder: Path, name: str = "*") -> None:
+    """Remove what a killed writer left behind (`.NAME.tmp-PID`, `.NAME.old-PID`) so a re-run starts clean."""
+    for pattern in (f".{name}.tmp-*", f".{name}.old-*"):
+        for p in Path(folder).glob(pattern):
+            shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
+
+
 def refuse_overwrite(path: Path, force: bool) -> None:
     """Fail with one line when `path` exists and the user did not ask to overwrite it."""
     if Path(path).exists() and not force:
@@ -59,9 +66,8 @@ def staged_dir(path: Path, force: bool = False) -> Iterator[Path]:
     path = Path(path)
     refuse_overwrite(path, force)
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path.parent, path.name)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    if tmp.exists():
-        shutil.rmtree(tmp)
     tmp.mkdir()
     try:
         yield tmp
