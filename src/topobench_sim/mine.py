@@ -8,7 +8,6 @@ overlap and a 3 m halo from the map.
 
 from __future__ import annotations
 
-import os
 import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -21,19 +20,12 @@ from topobench_sim.ambiguity.mining import (Candidate, delete_overlap, ground_tr
                                             measure_window)
 from topobench_sim.ambiguity.roles import assign_roles
 from topobench_sim.errors import InputError
-from topobench_sim.io.atomic import staged_dir
+from topobench_sim.io.atomic import link_or_copy, staged_dir
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_traversal
 from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams, Traversal
 
 KEYFRAME_SIM = 0.8
-
-
-def _link_or_copy(src: str, dst: str) -> None:
-    try:
-        os.link(src, dst)
-    except OSError:
-        shutil.copy2(src, dst)
 
 
 def _route(map_s: np.ndarray, map_xy: np.ndarray, inter_s: np.ndarray, inter_xy: np.ndarray) -> np.ndarray:
@@ -139,7 +131,7 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = "e
     rules = MiningRules(t2, L, stride, intermediate, tuple(variants), alpha, tau_a, la, halo)
     with staged_dir(out, force) as tmp:
         for src, t in zip([map_dir, *test_dirs], travs):
-            shutil.copytree(src, tmp / "traversals" / t.name, copy_function=_link_or_copy,
+            shutil.copytree(src, tmp / "traversals" / t.name, copy_function=link_or_copy,
                             ignore=shutil.ignore_patterns("descriptors"))
         base = get_model(model)
         raw = {t.name: embed_traversal(base, tmp / "traversals" / t.name, progress=progress) for t in travs}

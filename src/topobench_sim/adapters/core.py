@@ -5,8 +5,6 @@ and writing the traversal (images linked or copied) with nothing half-written.""
 from __future__ import annotations
 
 import math
-import os
-import shutil
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +15,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from topobench_sim import __version__
 from topobench_sim.errors import InputError
-from topobench_sim.io.atomic import staged_dir
+from topobench_sim.io.atomic import link_or_copy, staged_dir
 from topobench_sim.io.traversal import write_traversal
 from topobench_sim.records import Frame, Intrinsics, Traversal, TraversalMeta
 
@@ -123,13 +121,6 @@ def thin_by_distance(s: np.ndarray, stride_m: float | None) -> np.ndarray:
     return np.array(keep)
 
 
-def _link_or_copy(src: Path, dst: Path) -> None:
-    try:
-        os.link(src, dst)
-    except OSError:
-        shutil.copy2(src, dst)
-
-
 def write_imported(out: Path, name: str, env: str, condition: str, source: str, licence: str,
                    times: np.ndarray, images: Sequence[Path], xyz: np.ndarray, yaw: np.ndarray,
                    intrinsics: Intrinsics, force: bool = False,
@@ -151,7 +142,7 @@ def write_imported(out: Path, name: str, env: str, condition: str, source: str, 
         for k, i in enumerate(sel):
             src = Path(images[i])
             rel = f"images/{k:06d}{'.png' if convert else src.suffix.lower()}"
-            (convert or _link_or_copy)(src, tmp / rel)
+            (convert or link_or_copy)(src, tmp / rel)
             frames.append(Frame(index=k, t=float(times[i]), image=rel, x=float(xyz[i, 0]), y=float(xyz[i, 1]),
                                 z=float(xyz[i, 2]), yaw=float(yaw[i]), s=round(float(s[k]), 6)))
         meta = TraversalMeta(env=env, condition=condition, intrinsics=intrinsics,

@@ -12,6 +12,14 @@ from typing import Iterator
 from topobench_sim.errors import InputError
 
 
+def link_or_copy(src: str | Path, dst: str | Path) -> None:
+    """Hard-link a file where the file system allows it (no second copy of a dataset), else copy it."""
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
 def write_bytes_atomic(path: Path, data: bytes) -> None:
     """Write `data` to `path` through a temporary sibling and a rename, so readers never see half a file."""
     path = Path(path)
