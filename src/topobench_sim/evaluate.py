@@ -13,6 +13,7 @@ from typing import Sequence
 import numpy as np
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import dumps_json, staged_dir
+from topobench_sim.ambiguity.mining import travel_route
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.outcomes import read_predictions
@@ -21,6 +22,7 @@ from topobench_sim.io.split import read_split
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.mappers import CaseView, chain_graph_for, default_taus, get_mapper
 from topobench_sim.records import Case, Split
+from topobench_sim.routes.plan import relative_step
 from topobench_sim.scoring.outcomes import Outcomes, outcomes_from_predictions
 from topobench_sim.scoring.summary import ScoreSummary, summarise, type_counts
 from topobench_sim.scoring.rates import figures
@@ -104,27 +106,15 @@ class SplitData:
                     odo.append((0.0, 0.0, 0.0))
                 elif noisy is not None and i == prev + 1:
                     odo.append(tuple(noisy[i]))
-                else:
-                    p, c, sn = frames[prev], f, np.sin(frames[prev].yaw)
-                    cs = np.cos(p.yaw)
-                    gx, gy = c.x - p.x, c.y - p.y
-                    odo.append((cs * gx + sn * gy, -sn * gx + cs * gy, float(np.angle(np.exp(1j * (c.yaw - p.yaw))))))
+                else:  # rows not consecutive (mined keyframes): the noise-free step between them
+                    p = frames[prev]
+                    odo.append(relative_step((p.x, p.y), p.yaw, (f.x, f.y), f.yaw))
                 prev = i
         n, i_, l_ = len(case.map.frames), len(case.intermediate.frames), len(case.test.frames)
         sim = desc[n:] @ desc[: n + i_].T
         return CaseView(case=case, params=self.split.params, n_map=n, n_inter=i_, n_test=l_, desc=desc, sim=sim,
                         poses=np.array(poses), s=np.array(s), odometry=np.array(odo), image_paths=tuple(paths),
                         training=self.training)
-
-
-def node_route(n_map: int, s_all: np.ndarray, poses: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-    """Route distance between graph nodes (stream indices): |Δs| within a traversal, straight-line across."""
-    seg = np.where(nodes < n_map, 0, 1)
-    s = s_all[nodes]
-    xy = poses[nodes, :2]
-    along = np.abs(s[:, None] - s[None, :])
-    across = np.linalg.norm(xy[:, None] - xy[None], axis=2)
-    return np.where(seg[:, None] == seg[None, :], along, across)
 
 
 # ---- running -------------------------------------------------------------------------------------------
@@ -221,7 +211,9 @@ def score_mapper(cases: list[Case], split_of: list[str], taus: np.ndarray, pred:
                     continue
                 pos = {int(v): i for i, v in enumerate(nodes)}
                 e = np.array([(pos[a], pos[b]) for a, b in edges if a in pos and b in pos], dtype=np.int64).reshape(-1, 2)
-                c = topological_consistency(node_route(n_map, s, poses, np.asarray(nodes)), e, float(d[ci]))
+                nodes = np.asarray(nodes)
+                route = travel_route(s[nodes], poses[nodes], nodes >= n_map)
+                c = topological_consistency(route, e, float(d[ci]))
                 if c.precision is not None:
                     prec.append(c.precision)
                 if c.recall is not None:

@@ -17,7 +17,7 @@ import numpy as np
 
 from topobench_sim.ambiguity.classify import classify_case
 from topobench_sim.ambiguity.mining import (Candidate, delete_overlap, ground_truth, keyframes_by_similarity,
-                                            measure_window)
+                                            measure_window, travel_route)
 from topobench_sim.ambiguity.roles import assign_roles
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import link_or_copy, staged_dir
@@ -26,17 +26,6 @@ from topobench_sim.io.traversal import read_traversal
 from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams, Traversal
 
 KEYFRAME_SIM = 0.8
-
-
-def _route(map_s: np.ndarray, map_xy: np.ndarray, inter_s: np.ndarray, inter_xy: np.ndarray) -> np.ndarray:
-    """Route distances of map + intermediate keyframes: |Δs| within a traversal (the paper's rule),
-    straight-line distance across traversals (a lower bound; used only by loop-closure variants)."""
-    s = np.r_[map_s, inter_s]
-    xy = np.concatenate([map_xy, inter_xy])
-    same = np.r_[np.zeros(len(map_s)), np.ones(len(inter_s))]
-    along = np.abs(s[:, None] - s[None, :])
-    across = np.linalg.norm(xy[:, None] - xy[None], axis=2)
-    return np.where(same[:, None] == same[None, :], along, across)
 
 
 @dataclass(frozen=True)
@@ -78,7 +67,8 @@ def mine_cases(travs: Sequence[Traversal], desc: dict[str, np.ndarray], rules: M
                 if variant == "loop" and len(inter) == 0:
                     continue
                 sim = np.concatenate([sim_map[rows], sim_test[rows][:, inter]], axis=1)
-                route = _route(ms, mxy, ts[inter], txy[inter])
+                route = travel_route(np.r_[ms, ts[inter]], np.concatenate([mxy, txy[inter]]),
+                                     np.r_[np.zeros(len(ms)), np.ones(len(inter))])
                 gt = ground_truth(txy[rows], tyaw[rows], np.concatenate([mxy, txy[inter]]), np.r_[myaw, tyaw[inter]],
                                   sim=sim, t2=rules.t2)
                 cand = measure_window(sim, gt, route, mk, tk[inter], tk[rows], **kw)

@@ -56,6 +56,15 @@ def measure_window(sim_prior: np.ndarray, gt: list[tuple[int, ...]], route: np.n
                      tuple(gt), tuple(float(x) for x in r2g), m)
 
 
+def travel_route(s: np.ndarray, xy: np.ndarray, segment: np.ndarray) -> np.ndarray:
+    """Route distance for real data: |Δs| between keyframes of one traversal (the paper's rule), the
+    straight-line distance (a lower bound) between keyframes of different traversals (`segment` ids)."""
+    s, xy, segment = np.asarray(s, float), np.asarray(xy, float)[:, :2], np.asarray(segment)
+    along = np.abs(s[:, None] - s[None, :])
+    across = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+    return np.where(segment[:, None] == segment[None, :], along, across)
+
+
 def delete_overlap(map_rows: np.ndarray, gt: list[tuple[int, ...]], route: np.ndarray, halo: float) -> np.ndarray:
     """Map indices that survive deleting every ground-truth member of the window and all within `halo` of one."""
     members = sorted({j for g in gt for j in g})

@@ -106,15 +106,19 @@ def plan_route(world, oracle: GeodesicOracle, spec: RouteSpec) -> Route:
     return Route(xy, yaw, s, regions)
 
 
+def relative_step(p_xy, p_yaw: float, c_xy, c_yaw: float) -> tuple[float, float, float]:
+    """Motion (dx, dy, dyaw) from pose p to pose c, expressed in p's robot frame."""
+    c, s = math.cos(p_yaw), math.sin(p_yaw)
+    gx, gy = c_xy[0] - p_xy[0], c_xy[1] - p_xy[1]
+    return c * gx + s * gy, -s * gx + c * gy, math.atan2(math.sin(c_yaw - p_yaw), math.cos(c_yaw - p_yaw))
+
+
 def noisy_odometry(xy: np.ndarray, yaw: np.ndarray, noise: OdometryNoise, seed: int) -> np.ndarray:
     """(n, 3) odometry steps (dx, dy, dyaw) in the robot frame from keyframe i−1 to i (row 0 is zero), with noise."""
     rng = np.random.default_rng([seed, 11])
     out = np.zeros((len(xy), 3))
     for i in range(1, len(xy)):
-        c, s = math.cos(yaw[i - 1]), math.sin(yaw[i - 1])
-        gx, gy = xy[i] - xy[i - 1]
-        dx, dy = c * gx + s * gy, -s * gx + c * gy
-        dyaw = math.atan2(math.sin(yaw[i] - yaw[i - 1]), math.cos(yaw[i] - yaw[i - 1]))
+        dx, dy, dyaw = relative_step(xy[i - 1], yaw[i - 1], xy[i], yaw[i])
         st = noise.trans * math.hypot(dx, dy) + noise.trans_floor
         sr = noise.rot * abs(dyaw) + noise.rot_floor
         out[i] = (dx + rng.normal(0, st), dy + rng.normal(0, st), dyaw + rng.normal(0, sr))
