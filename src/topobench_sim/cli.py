@@ -245,10 +245,11 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import refuse_overwrite
     from topobench_sim.viz.inspect import inspect_case, inspect_failures
 
-    if args.out is not None and args.out.exists() and not args.force:
-        raise InputError(args.out, "already exists", "pass --force to overwrite it")
+    if args.out is not None:
+        refuse_overwrite(args.out, args.force)
     if args.failures:
         path, n = inspect_failures(args.run, args.out, mapper=args.mapper, op=args.op, tau=args.tau, spawn=args.spawn)
         print(f"{n} failures → {path or 'viewer'}")

@@ -12,7 +12,7 @@ from typing import Sequence
 
 import numpy as np
 from topobench_sim.errors import InputError
-from topobench_sim.io.atomic import dumps_json, staged_dir
+from topobench_sim.io.atomic import dumps_json, refuse_overwrite, staged_dir
 from topobench_sim.ambiguity.mining import travel_route
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.io.fields import Fields, load_yaml
@@ -62,6 +62,7 @@ class SplitData:
         self.path = Path(path)
         self.split: Split = read_split(path)
         self.model = model
+        self._vpr = None  # the VPR model for --model, built on first use
         self._frames: dict[str, tuple] = {}
         self._desc: dict[str, np.ndarray] = {}
         self._odo: dict[str, np.ndarray | None] = {}
@@ -80,7 +81,8 @@ class SplitData:
                 from topobench_sim.vpr import get_model
                 from topobench_sim.vpr.cache import embed_traversal
 
-                self._desc[name] = embed_traversal(get_model(self.model), self.path / "traversals" / name, progress=False)
+                self._vpr = self._vpr or get_model(self.model)
+                self._desc[name] = embed_traversal(self._vpr, self.path / "traversals" / name, progress=False)
         return self._desc[name]
 
     def odometry(self, name: str) -> np.ndarray | None:
@@ -178,14 +180,7 @@ def score_mapper(cases: list[Case], split_of: list[str], taus: np.ndarray, pred:
                  results: list | None = None) -> tuple[ScoreSummary, dict]:
     """Summary over all cases, figures per split and per environment at the overall operating points,
     and topological consistency of the graphs at those points."""
-    from topobench_sim.scoring.success import success_matrix
-
-    success = np.zeros(pred.shape, bool)
-    for dist in np.unique(d):
-        rows = np.flatnonzero(d == dist)
-        success[rows] = success_matrix(pred[rows], [cases[i] for i in rows], float(dist))
-    base = outcomes_from_predictions(cases, taus, pred, 0.0)
-    out = Outcomes(base.case_ids, base.types, base.roles, base.taus, success)
+    out = outcomes_from_predictions(cases, taus, pred, d)
     summary = summarise(out)
     extra: dict = {"by_split": {}, "by_env": {}, "consistency": {}}
     tau_idx = {op: (None if summary.operating_points[op].tau is None
@@ -231,8 +226,7 @@ def evaluate(split_paths: Sequence[Path], out: Path, *, suite: Suite | None = No
     from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
 
     started = time.time()
-    if out.exists() and not force:
-        raise InputError(out, "already exists", "pass --force to overwrite it")
+    refuse_overwrite(out, force)  # before the mappers run, not only when the results are written
     datas = [SplitData(p, model) for p in split_paths]
     cases = [c for sd in datas for c in sd.split.cases]
     split_of = [sd.split.params.name for sd in datas for _ in sd.split.cases]

@@ -60,3 +60,9 @@ def test_success_matrix_equals_elementwise_rule(data):
     got = success_matrix(pred, cases, 3.0)
     want = [[prediction_success(p, c.route_to_gt, 3.0) for p in row] for c, row in zip(cases, preds)]
     assert got.tolist() == want
+
+
+def test_success_radius_per_case_for_merged_indoor_and_outdoor_splits():
+    indoor, outdoor = _case("in", "P.O.", [10.0, 0.0], 2), _case("out", "P.O.", [10.0, 0.0], 2)
+    got = success_matrix(np.array([[0, 1], [0, 1]]), [indoor, outdoor], np.array([3.0, 25.0]))
+    assert got.tolist() == [[False, True], [True, True]]

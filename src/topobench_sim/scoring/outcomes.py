@@ -39,7 +39,8 @@ class Outcomes:
             raise ValueError("taus must be strictly ascending")
 
 
-def outcomes_from_predictions(cases: tuple[Case, ...] | list[Case], taus: np.ndarray, pred: np.ndarray, d: float) -> Outcomes:
+def outcomes_from_predictions(cases: tuple[Case, ...] | list[Case], taus: np.ndarray, pred: np.ndarray,
+                              d: float | np.ndarray) -> Outcomes:
     """Score a (cases × taus) matrix of predicted map indices (or −1) against the cases' ground truth."""
     return Outcomes(case_ids=tuple(c.id for c in cases),
                     types=np.array([CASE_TYPES.index(c.type) for c in cases], dtype=np.int64),

@@ -24,8 +24,9 @@ def prediction_success(pred: int, route_to_gt: Sequence[float], d: float) -> boo
     return pred >= 0 and route_to_gt[pred] <= d
 
 
-def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float) -> np.ndarray:
-    """Success of every prediction of a (cases × taus) matrix of map indices or −1, in one gather."""
+def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float | np.ndarray) -> np.ndarray:
+    """Success of every prediction of a (cases × taus) matrix of map indices or −1, in one gather.
+    `d` is one success radius, or one per case (splits merged from indoor and outdoor sources)."""
     pred = np.asarray(pred)
     if pred.ndim != 2 or pred.shape[0] != len(cases):
         raise ValueError(f"pred has shape {pred.shape}, expected ({len(cases)}, n_taus)")
@@ -41,5 +42,6 @@ def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float) -> np.ndar
         if bad.any():
             raise ValueError(f"case {c.id}: prediction {int(pred[i][bad][0])} is not −1 or a map index < {c.n_map}")
     gathered = np.take_along_axis(dist, np.clip(pred, 0, None), axis=1)
-    hit = (pred >= 0) & (gathered <= d)
+    radius = np.broadcast_to(np.asarray(d, dtype=float), (len(cases),))[:, None]
+    hit = (pred >= 0) & (gathered <= radius)
     return np.where(novel[:, None], pred == -1, hit)
