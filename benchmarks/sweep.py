@@ -19,36 +19,47 @@ from topobench_sim.mappers import available, default_taus, get_mapper
 EXAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "example-split"
 
 
+def measure(split: Path, cases: int = 6, grid: int = 101) -> list[tuple[str, float, float] | tuple[str, str]]:
+    """Per mapper: (name, one-pass s, per-τ s) on `cases` cases of `split`, or (name, why skipped)."""
+    data = SplitData(split)
+    chosen = data.split.cases[:: max(1, len(data.split.cases) // cases)][:cases]
+    views = [data.view(c) for c in chosen]
+    rows: list = []
+    for name in available():
+        mapper = get_mapper(name)
+        taus = default_taus(mapper, grid)
+        try:  # warm-up: FAB-MAP trains its vocabulary and caches each image's words here
+            for v in views:
+                mapper.run(v, taus[:1])
+        except InputError as exc:
+            rows.append((name, exc.what))
+            continue
+        fresh = name == "ratslam"  # RatSLAM keeps its map between runs of one instance
+        t0 = time.perf_counter()
+        one = [(get_mapper(name) if fresh else mapper).run(v, taus).pred for v in views]
+        t_one = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        each = [[(get_mapper(name) if fresh else mapper).run(v, np.array([t])).pred[0] for t in taus] for v in views]
+        t_each = time.perf_counter() - t0
+        assert all(a.tolist() == b for a, b in zip(one, each)), name
+        rows.append((name, t_one, t_each))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("split", type=Path, nargs="?", default=EXAMPLE)
     ap.add_argument("--cases", type=int, default=6)
     ap.add_argument("--grid", type=int, default=101)
     args = ap.parse_args()
-    data = SplitData(args.split)
-    cases = data.split.cases[:: max(1, len(data.split.cases) // args.cases)][: args.cases]
-    views = [data.view(c) for c in cases]
-    print(f"{args.split.name}: {len(views)} cases, {args.grid} thresholds")
+    print(f"{args.split.name}: {args.cases} cases, {args.grid} thresholds")
     print(f"{'mapper':<10}{'one pass s':>12}{'per-τ s':>12}{'ratio':>9}{'cases/s':>10}")
-    for name in available():
-        mapper = get_mapper(name)
-        taus = default_taus(mapper, args.grid)
-        try:  # warm-up: FAB-MAP trains its vocabulary and caches each image's words here
-            for v in views:
-                mapper.run(v, taus[:1])
-        except InputError as exc:
-            print(f"{name:<10}  skipped: {exc.what}")
-            continue
-        t0 = time.perf_counter()
-        one = [get_mapper(name).run(v, taus).pred for v in views] if name == "ratslam" else \
-            [mapper.run(v, taus).pred for v in views]
-        t_one = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        each = [[(get_mapper(name) if name == "ratslam" else mapper).run(v, np.array([t])).pred[0] for t in taus]
-                for v in views]
-        t_each = time.perf_counter() - t0
-        assert all(a.tolist() == b for a, b in zip(one, each)), name
-        print(f"{name:<10}{t_one:>12.3f}{t_each:>12.3f}{t_each / t_one:>8.1f}×{len(views) / t_one:>10.1f}")
+    for row in measure(args.split, args.cases, args.grid):
+        if len(row) == 2:
+            print(f"{row[0]:<10}  skipped: {row[1]}")
+        else:
+            name, t_one, t_each = row
+            print(f"{name:<10}{t_one:>12.3f}{t_each:>12.3f}{t_each / t_one:>8.1f}×{args.cases / t_one:>10.1f}")
 
 
 if __name__ == "__main__":

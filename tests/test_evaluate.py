@@ -13,6 +13,7 @@ from topobench_sim.io.results import read_results
 from topobench_sim.mappers import default_taus, get_mapper
 
 TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+EXAMPLE = Path(__file__).resolve().parent / "data" / "example-split"
 
 
 def run(*args):
@@ -42,6 +43,19 @@ def test_run_folder_has_every_artifact(run_dir):
     assert z["pred"].shape == (38, 101) and z["pred"].dtype.kind == "i" and len(z["case_ids"]) == 38
     assert "\\toprule" in (run_dir / "table.tex").read_text()
     assert (run_dir / "curves.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", [("--jobs", "2"), ("--executor", "ray", "--jobs", "2")], ids=["jobs", "ray"])
+def test_executors_give_the_same_bytes(run_dir, tmp_path, how):
+    if "ray" in how:
+        pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+    out = tmp_path / "run"
+    r = run("evaluate", str(EXAMPLE), "--mappers", "gm,sm-med,sm-all,pbu,ratslam",
+            "--out", str(out), "--quiet", *how)
+    assert r.returncode == 0, r.stderr
+    for name in ["results.json", "sweep.csv", "table.md", "predictions/gm.npz", "predictions/ratslam.npz"]:
+        assert (out / name).read_bytes() == (run_dir / name).read_bytes(), name
 
 
 def test_gm_predictions_equal_the_shipped_greedy_predictions(run_dir, example_split):

@@ -197,6 +197,20 @@ def _cmd_sheet(args: argparse.Namespace) -> int:
     return 0
 
 
+def _executor(args: argparse.Namespace):
+    from topobench_sim.executor import Executor
+
+    if args.jobs < 1:
+        raise InputError("--jobs", f"must be at least 1, got {args.jobs}")
+    return Executor(args.executor, args.jobs)
+
+
+def _add_executor(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--jobs", type=int, default=1, help=f"{what} in this many local processes (or Ray CPUs)")
+    p.add_argument("--executor", choices=["local", "ray"], default="local",
+                   help="local processes, or Ray tasks on the instance RAY_ADDRESS names (a local one if unset)")
+
+
 def _cmd_generate(args: argparse.Namespace) -> int:
     from topobench_sim.generate.pipeline import generate
     from topobench_sim.generate.real import generate_real, is_real_recipe
@@ -209,7 +223,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         print(f"from {len(result['per_map'])} map(s) → {args.out}")
         return 0
 
-    report = generate(args.recipe, args.out, jobs=args.jobs, force=args.force, progress=not args.quiet)
+    report = generate(args.recipe, args.out, executor=_executor(args), force=args.force, progress=not args.quiet)
     print("type  target  achieved")
     for t, n in report["target"].items():
         print(f"{t:<6}{n:>6}{report['achieved'][t]:>10}")
@@ -238,7 +252,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if suite is None and not names and args.predictions is None:
         suite = load_suite(Path("eval/topobench.yaml"))
     doc = evaluate(args.splits, args.out, suite=suite, mappers=names, model=args.model, predictions=args.predictions,
-                   jobs=args.jobs, force=args.force, progress=not args.quiet)
+                   executor=_executor(args), force=args.force, progress=not args.quiet)
     print(table_ii_markdown(doc), end="")
     print(f"\nwrote {args.out}/results.json, sweep.csv, predictions/, table.md, table.tex, curves.png")
     return 0
@@ -300,6 +314,10 @@ def _cmd_import(args: argparse.Namespace) -> int:
         kwargs["camera"] = args.camera
     if args.format in ("habitat", "folder") and args.poses is not None:
         kwargs["poses"] = args.poses
+    if args.format == "habitat":
+        kwargs["renderer"] = args.renderer
+    elif args.renderer != "pyrender":
+        raise InputError("--renderer", f"only the habitat format renders; {args.format} has its own images")
     report = ImportReport()
     trav = fn(args.root, args.out, report=report, **kwargs)
     for line in report.lines():
@@ -459,10 +477,11 @@ def build_parser() -> argparse.ArgumentParser:
                                    "requested ratio bands, and adjust twin fidelity in further rounds until the\n"
                                    "counts are filled. An interrupted run resumes when started again.",
                        epilog="examples:\n  topobench generate generators/demo.yaml --out out/demo-split --jobs 2\n"
+                              "  RAY_ADDRESS=auto topobench generate generators/topobench-sim.yaml --out /shared/sim --executor ray\n"
                               "  topobench generate generators/real-openloris.yaml --data ~/data/openloris --out out/openloris")
     p.add_argument("recipe", type=Path)
     p.add_argument("--out", type=Path, required=True, help="split folder")
-    p.add_argument("--jobs", type=int, default=1, help="render in this many local processes")
+    _add_executor(p, "render")
     p.add_argument("--data", type=Path, default=None, help="downloaded dataset root, for generators/real-*.yaml recipes")
     p.add_argument("--force", action="store_true", help="discard an existing split and start over")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -496,6 +515,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "run folder: results.json, sweep.csv, predictions/, table.md, table.tex, curves.png.",
                        epilog="examples:\n  topobench evaluate out/demo-split --suite eval/topobench.yaml --out out/demo-run\n"
                               "  topobench evaluate out/demo-split --mappers gm,pbu --out out/run2 --jobs 2\n"
+                              "  topobench evaluate out/demo-split --out out/run3 --executor ray\n"
                               "  topobench evaluate out/demo-split --predictions mine.csv --out out/mine")
     p.add_argument("splits", type=Path, nargs="+")
     p.add_argument("--suite", type=Path, default=None, help="evaluation suite (default eval/topobench.yaml)")
@@ -503,7 +523,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default=None, help="VPR model for the mappers' similarities (default: the split's reference)")
     p.add_argument("--predictions", type=Path, default=None, help="CSV case_id,tau,prediction from an external mapper")
     p.add_argument("--out", type=Path, required=True, help="run folder")
-    p.add_argument("--jobs", type=int, default=1, help="local processes")
+    _add_executor(p, "run mappers")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_evaluate)
@@ -541,7 +561,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "orientation or from travel, our z-up frame, travelled distance; every dropped\n"
                                    "frame is reported.",
                        epilog="examples:\n  topobench import openloris data/office1-1 --out traversals/office1-1\n"
-                              "  topobench import kitti data/kitti --sequence 05 --out traversals/kitti-05 --stride-m 1")
+                              "  topobench import kitti data/kitti --sequence 05 --out traversals/kitti-05 --stride-m 1\n"
+                              "  topobench import habitat hm3d/val/00800-TEEsavR23oF/TEEsavR23oF.basis.glb --poses traj.txt "
+                              "--out traversals/hm3d-800 --renderer habitat")
     p.add_argument("format", choices=FORMATS)
     p.add_argument("root", type=Path, help="the dataset (sequence) folder")
     p.add_argument("--out", type=Path, required=True, help="traversal folder to write")
@@ -549,6 +571,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera", default=None, help="camera folder (KITTI image_0, EuRoC cam0) or image topic (rosbag)")
     p.add_argument("--poses", type=Path, default=None, help="pose file (folder: TUM; habitat: TUM trajectory in habitat's frame)")
     p.add_argument("--stride-m", type=float, default=None, help="keep one frame per this many metres of travel")
+    p.add_argument("--renderer", default="pyrender", choices=["pyrender", "habitat"],
+                   help="habitat: render with our pyrender path or with habitat-sim itself (where installed)")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_import)
 

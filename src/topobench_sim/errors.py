@@ -5,6 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 
+_ONE_LINE = str.maketrans({"\n": "\\n", "\r": "\\r", "\x00": "\\x00"})
+
+
 class InputError(Exception):
     """Bad input or a refused output: the CLI prints it as one line and exits with code 2."""
 
@@ -14,6 +17,10 @@ class InputError(Exception):
         self.fix = fix
         super().__init__(str(self))
 
+    def __reduce__(self):  # so an error raised in a worker process arrives whole
+        return (type(self), (self.file, self.what, self.fix))
+
     def __str__(self) -> str:
         text = f"{self.file}: {self.what}"
-        return f"{text} ({self.fix})" if self.fix else text
+        text = f"{text} ({self.fix})" if self.fix else text
+        return text.translate(_ONE_LINE)  # a newline inside a quoted field name or value stays visible

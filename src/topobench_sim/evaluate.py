@@ -12,6 +12,7 @@ from typing import Sequence
 
 import numpy as np
 from topobench_sim.errors import InputError
+from topobench_sim.executor import Executor, run_tasks
 from topobench_sim.io.atomic import dumps_json, refuse_overwrite, staged_dir
 from topobench_sim.ambiguity.mining import travel_route
 from topobench_sim.io.descriptors import read_descriptors
@@ -135,34 +136,19 @@ def _run_cases(args) -> list:
     return out
 
 
-def run_mapper(splits: Sequence[SplitData], name: str, params: dict, taus: np.ndarray, jobs: int = 1,
-               progress: bool = True) -> list:
+def run_mapper(splits: Sequence[SplitData], name: str, params: dict, taus: np.ndarray,
+               executor: Executor = Executor(), progress: bool = True) -> list:
     """Every case of every split through one mapper; results in split then case order."""
-    from tqdm import tqdm
-
     tasks = []
+    workers = executor.jobs if executor.kind == "local" else max(executor.jobs, 8)
     for sd in splits:
         ids = [c.id for c in sd.split.cases]
-        chunk = max(1, len(ids) // max(1, jobs * 4)) if jobs > 1 else len(ids)
+        chunk = max(1, len(ids) // (workers * 4)) if workers > 1 else len(ids)
         # Cases sharing a map stay together so stateful mappers can reuse the map phase.
         for k in range(0, len(ids), chunk):
             tasks.append((str(sd.path), sd.model, name, params, taus, ids[k:k + chunk]))
-    bar = tqdm(total=sum(len(t[5]) for t in tasks), desc=name, unit="case", disable=None if progress else True)
-    results: list = [None] * len(tasks)
-    if jobs <= 1:
-        for i, t in enumerate(tasks):
-            results[i] = _run_cases(t)
-            bar.update(len(t[5]))
-    else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
-            futures = {pool.submit(_run_cases, t): i for i, t in enumerate(tasks)}
-            for fut in futures:
-                results[futures[fut]] = fut.result()
-                bar.update(len(tasks[futures[fut]][5]))
-    bar.close()
+    results = run_tasks(_run_cases, tasks, executor, label=name, unit="case", weights=[len(t[5]) for t in tasks],
+                        progress=progress)
     return [r for chunk in results for r in chunk]
 
 
@@ -219,7 +205,7 @@ def score_mapper(cases: list[Case], split_of: list[str], taus: np.ndarray, pred:
 
 
 def evaluate(split_paths: Sequence[Path], out: Path, *, suite: Suite | None = None, mappers: Sequence[str] = (),
-             model: str | None = None, predictions: Path | None = None, jobs: int = 1, force: bool = False,
+             model: str | None = None, predictions: Path | None = None, executor: Executor = Executor(), force: bool = False,
              progress: bool = True) -> dict:
     """Evaluate mappers (from a suite or by name) and/or an external predictions file; write the run folder."""
     from topobench_sim.report.curves import curves_png
@@ -246,7 +232,7 @@ def evaluate(split_paths: Sequence[Path], out: Path, *, suite: Suite | None = No
     for name, params in plan.items():
         mapper = get_mapper(name, **params)
         taus = default_taus(mapper, grid)
-        res = run_mapper(datas, name, params, taus, jobs, progress)
+        res = run_mapper(datas, name, params, taus, executor, progress)
         pred = np.stack([r[1] for r in res])
         summary, extra = score_mapper(cases, split_of, taus, pred, d, res)
         summaries[name] = summary

@@ -47,3 +47,18 @@ def test_render_a_trajectory_through_a_glb(tmp_path):
     np.testing.assert_allclose([f.yaw for f in trav.frames], 0.0, atol=1e-9)
     img = cv2.imread(str(out / trav.frames[2].image))
     assert img.std() > 5  # the corridor, not an empty frame
+
+    # habitat-sim itself renders the same trajectory where it is installed; here it is not (conda only),
+    # and asking for it is one line, exit 2, nothing written.
+    try:
+        import habitat_sim  # noqa: F401
+    except ImportError:
+        r = subprocess.run([TOPOBENCH, "import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and "habitat-sim is not installed" in r.stderr
+        assert not (tmp_path / "hs").exists()
+    else:
+        r = subprocess.run([TOPOBENCH, "import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat"],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert len(read_traversal(tmp_path / "hs").frames) == 6

@@ -16,6 +16,7 @@ import numpy as np
 from topobench_sim.ambiguity.mining import Candidate, ground_truth, measure_window
 from topobench_sim.ambiguity.roles import assign_roles
 from topobench_sim.errors import InputError
+from topobench_sim.executor import Executor
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
@@ -26,6 +27,7 @@ from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
 log = logging.getLogger(__name__)
 TRAIN_SEED_OFFSET = 10007
+WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
 
 
 @dataclass
@@ -124,7 +126,8 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
     write_json_atomic(state, {"recipe": recipe.name, "recipe_digest": recipe.digest()})
 
 
-def generate(recipe_path: Path, out: Path, jobs: int = 1, force: bool = False, progress: bool = True) -> dict:
+def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), force: bool = False,
+             progress: bool = True) -> dict:
     """Generate the split a recipe describes into `out`; returns the achieved-vs-target report."""
     from topobench_sim.vpr import WhitenedModel, fit_whitening, get_model, load_whitening
     from topobench_sim.vpr.cache import embed_traversal
@@ -146,7 +149,7 @@ def generate(recipe_path: Path, out: Path, jobs: int = 1, force: bool = False, p
                                       tour(world, GeodesicOracle(world.free), regions, regions[0]),
                                       recipe.map_condition, recipe.seed, recipe.seed, recipe.spacing * 1.5,
                                       str(out / "training" / "traversals" / f"{scene.name}-train")))
-    run_units(train_units, jobs, progress, "render training")
+    run_units(train_units, executor, progress, "render training")
     base = get_model(recipe.model)
     w_path = out / "whitening.npz"
     if w_path.is_file():
@@ -168,19 +171,20 @@ def generate(recipe_path: Path, out: Path, jobs: int = 1, force: bool = False, p
         # faithful ones make P.O. cases.
         need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
         mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
-        cond = recipe.test_conditions[r % len(recipe.test_conditions)]
-        plans, units = [], []
-        for path, scene in scenes:
-            wseed = scene.seed + 101 * r
+        plans, units, lightings = [], [], []
+        for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
+            wseed = scene.seed + 101 * r + WORLD_SEED_STRIDE * k
             world = build_world(variant_recipe(scene, wseed, mode))
             oracle = GeodesicOracle(world.free)
             held = {t.target for i, t in enumerate(world.recipe.twins) if (i + r) % 2 == 1}
             regions = [x.id for x in world.plan.regions]
             mapped = [x for x in regions if x not in held]
-            srng = np.random.default_rng([recipe.seed, r, regions.__len__(), len(names), names.index(scene.name)])
+            srng = np.random.default_rng([recipe.seed, r, regions.__len__(), len(names), names.index(scene.name)]
+                                         + ([k] if k else []))
             visit = sorted(set(mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]) | held,
                            key=regions.index)
-            env = scene.name if r == 0 else f"{scene.name}-v{r}"
+            env = scene.name + (f"-w{k}" if k else "") + (f"-v{r}" if r else "")
+            cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
             mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
             units.append(RenderUnit(path, wseed, mode, tour(world, oracle, mapped, mapped[0]), recipe.map_condition,
                                     recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
@@ -188,18 +192,20 @@ def generate(recipe_path: Path, out: Path, jobs: int = 1, force: bool = False, p
             units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
                                     recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
             plans.append((env, mname, tname, oracle))
-        run_units(units, jobs, progress, f"render round {r}")
-        found = []
+            lightings.append(cond.lighting)
+        run_units(units, executor, progress, f"render round {r}")
+        found, measured_before = [], sum(pool.measured.values())
         for env, mname, tname, oracle in plans:
             mdir, tdir = out / "traversals" / mname, out / "traversals" / tname
             cands = window_candidates(recipe, oracle, read_frames(mdir / "frames.csv"), embed_traversal(model, mdir, progress=progress),
                                       read_frames(tdir / "frames.csv"), embed_traversal(model, tdir, progress=progress))
             for cand, variant in cands:
                 pool.measured[cand.measure.type or "below τ_a"] += 1
-                found.append((env, mname, tname, cand, variant))
+                if _in_band(cand, recipe.bands):  # only these can be kept: memory stays with what is in band
+                    found.append((env, mname, tname, cand, variant))
         before = {t: pool.count(t) for t in CASE_TYPES}
         _select(pool, found, recipe, rng)
-        pool.rounds.append({"round": r, "twins": mode, "condition": cond.lighting, "candidates": len(found),
+        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans), "conditions": sorted(set(lightings)), "candidates": sum(pool.measured.values()) - measured_before, "in_band": len(found),
                             "kept": {t: pool.count(t) - before[t] for t in CASE_TYPES}})
 
     return _write(recipe, out, pool, model.id)

@@ -32,7 +32,8 @@ class ConditionSpec:
 
 @dataclass(frozen=True)
 class GeneratorRecipe:
-    """A synthetic split's recipe. Bands: the ratio r for A+P and P.O., S⁻ for A.O."""
+    """A synthetic split's recipe. Bands: the ratio r for A+P and P.O., S⁻ for A.O. Each round builds
+    `worlds` environments (world seeds) of every scene."""
 
     name: str
     scenes: tuple[Path, ...]
@@ -50,6 +51,7 @@ class GeneratorRecipe:
     model: str = "effnet-lite0-gem"
     whitening_dim: int = 64
     max_rounds: int = 4
+    worlds: int = 1
     alpha: float = 0.9
     tau_a: float = 0.35
     la: int = 2
@@ -74,7 +76,7 @@ class GeneratorRecipe:
 
 
 _KEYS = frozenset({"name", "scenes", "cases", "bands", "L", "d", "spacing", "stride", "intermediate", "map_condition",
-                   "test_conditions", "variants", "val_share", "model", "whitening_dim", "max_rounds", "alpha", "tau_a",
+                   "test_conditions", "variants", "val_share", "model", "whitening_dim", "max_rounds", "worlds", "alpha", "tau_a",
                    "la", "halo", "seed"})
 
 
@@ -131,5 +133,6 @@ def load_generator(path: Path) -> GeneratorRecipe:
         map_condition=_condition(f.raw("map_condition", {"lighting": "day"}), path, "map_condition"),
         test_conditions=conds, variants=variants, val_share=f.float("val_share", 0.2, minimum=0.0, maximum=1.0),
         model=f.str("model", "effnet-lite0-gem"), whitening_dim=f.int("whitening_dim", 64, minimum=2),
-        max_rounds=f.int("max_rounds", 4, minimum=1), alpha=f.float("alpha", 0.9), tau_a=f.float("tau_a", 0.35),
+        max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1),
+        alpha=f.float("alpha", 0.9), tau_a=f.float("tau_a", 0.35),
         la=f.int("la", 2, minimum=1), halo=f.float("halo", 3.0, minimum=0.0), seed=f.int("seed", 0))

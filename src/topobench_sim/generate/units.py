@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from topobench_sim.executor import Executor, run_tasks
 from topobench_sim.generate.recipe import ConditionSpec
 from topobench_sim.world import GeodesicOracle, SceneRecipe, TwinSpec, build_world, load_recipe
 
@@ -64,23 +65,9 @@ def run_unit(unit: RenderUnit) -> str:
     return str(out)
 
 
-def run_units(units: list[RenderUnit], jobs: int = 1, progress: bool = True, label: str = "render") -> list[str]:
-    """Run units in order (jobs = 1) or on a pool of worker processes; results in unit order."""
-    from tqdm import tqdm
-
+def run_units(units: list[RenderUnit], executor: Executor = Executor(), progress: bool = True,
+              label: str = "render") -> list[str]:
+    """Render the units not yet on disk, on the executor; their folders in unit order."""
     todo = [u for u in units if not (Path(u.out) / "frames.csv").is_file()]
-    bar = tqdm(total=len(todo), desc=label, unit="traversal", disable=None if progress and todo else True)
-    if jobs <= 1 or len(todo) <= 1:
-        for u in todo:
-            run_unit(u)
-            bar.update()
-    else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
-            for fut in as_completed([pool.submit(run_unit, u) for u in todo]):
-                fut.result()
-                bar.update()
-    bar.close()
+    run_tasks(run_unit, todo, executor, label=label, unit="traversal", progress=progress)
     return [u.out for u in units]

@@ -12,14 +12,34 @@ from topobench_sim.errors import InputError
 _MISSING = object()
 
 
+def read_text(path: Path) -> str:
+    """A text file's contents; bytes that are not UTF-8 become one line naming the file and offset."""
+    path = Path(path)
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"not UTF-8 text (byte {exc.start})", "save the file as UTF-8") from None
+
+
+def read_csv_rows(path: Path) -> list[list[str]]:
+    """Every row of a UTF-8 CSV file; a malformed file (a NUL byte, an unclosed quote) is one line."""
+    import csv
+    import io
+
+    try:
+        return list(csv.reader(io.StringIO(read_text(path), newline="")))
+    except csv.Error as exc:
+        raise InputError(path, f"not a valid CSV file: {exc}") from None
+
+
 def load_json(path: Path) -> Any:
     """Parse a JSON file, turning a missing file or a syntax error into one line."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found", "check the path")
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return json.loads(read_text(path))
+    except json.JSONDecodeError as exc:
         raise InputError(path, f"not valid JSON: {exc}", "fix the syntax") from None
 
 
@@ -31,9 +51,16 @@ def load_yaml(path: Path, what: str = "file", where: str = "") -> Any:
     if not path.is_file():
         raise InputError(path, f"{what} not found", f"check the path{' (shipped ones are in ' + where + ')' if where else ''}")
     try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
+        return yaml.safe_load(read_text(path))
     except yaml.YAMLError as exc:
         raise InputError(path, f"not valid YAML: {str(exc).splitlines()[0]}") from None
+
+
+def _finite(value: int | float) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        return False
 
 
 class Fields:
@@ -56,7 +83,7 @@ class Fields:
 
     def reject_unknown(self, allowed: set[str] | frozenset[str]) -> None:
         """Unknown keys are errors: a typo must never be silently ignored."""
-        unknown = sorted(set(self.data) - set(allowed))
+        unknown = sorted((k for k in self.data if k not in allowed), key=str)
         if unknown:
             raise self.error(unknown[0], "unknown field", f"allowed: {', '.join(sorted(allowed))}")
 
@@ -96,7 +123,7 @@ class Fields:
             return value
         if value is None and nullable:
             return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
             raise self.error(key, f"expected a finite number, got {value!r}")
         if minimum is not None and value < minimum:
             raise self.error(key, f"must be at least {minimum}, got {value}")
@@ -117,10 +144,28 @@ class Fields:
             raise self.error(key, f"expected a list, got {type(value).__name__}")
         return value
 
+    def str_list(self, key: str, default: Any = _MISSING, choices: tuple[str, ...] | None = None) -> list[str]:
+        """A list of non-empty strings, each one of `choices` when given."""
+        value = self.list(key, default)
+        for item in value:
+            if not isinstance(item, str) or not item:
+                raise self.error(key, f"expected a list of strings, got the item {item!r}")
+            if choices is not None and item not in choices:
+                raise self.error(key, f"unknown value {item!r}", f"use one of {', '.join(choices)}")
+        return value
+
+    def numbers(self, key: str, count: int, default: Any = _MISSING) -> list[float]:
+        """A list of exactly `count` finite numbers."""
+        value = self.list(key, default)
+        if len(value) != count or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v)
+                                      for v in value):
+            raise self.error(key, f"expected {count} finite numbers, got {value!r}")
+        return [float(v) for v in value]
+
     def choice(self, key: str, choices: tuple[str, ...] | list[str], default: Any = _MISSING) -> str:
         """A string field that must be one of `choices`."""
         value = self.raw(key, default)
-        if value not in choices:
+        if not isinstance(value, str) or value not in choices:
             raise self.error(key, f"unknown value {value!r}", f"use one of {', '.join(choices)}")
         return value
 

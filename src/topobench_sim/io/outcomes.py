@@ -7,13 +7,13 @@
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
 from topobench_sim.errors import InputError
+from topobench_sim.io.fields import read_csv_rows
 from topobench_sim.records import CASE_TYPES, ROLES, Split
 from topobench_sim.scoring.outcomes import Outcomes
 
@@ -26,27 +26,25 @@ def _read_rows(path: Path, allowed: tuple[str, ...], required: tuple[str, ...]) 
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found", "check the path")
-    with open(path, newline="", encoding="utf-8") as fh:
-        reader = csv.reader(fh)
-        header = next(reader, None)
-        if header is None:
-            raise InputError(path, "empty file", f"the first line must be the header {','.join(required)}")
-        header = [h.strip() for h in header]
-        for col in header:
-            if col not in allowed:
-                raise InputError(path, f"header: unknown column {col!r}", f"allowed columns: {','.join(allowed)}")
-        if len(set(header)) != len(header):
-            raise InputError(path, "header: a column appears twice")
-        for col in required:
-            if col not in header:
-                raise InputError(path, f"header: missing column {col!r}", f"the header must contain {','.join(required)}")
-        rows = []
-        for line_no, row in enumerate(reader, start=2):
-            if not row or all(not c.strip() for c in row):
-                continue
-            if len(row) != len(header):
-                raise InputError(path, f"line {line_no}: {len(row)} values for {len(header)} columns")
-            rows.append((line_no, {h: v.strip() for h, v in zip(header, row)}))
+    lines = read_csv_rows(path)
+    if not lines:
+        raise InputError(path, "empty file", f"the first line must be the header {','.join(required)}")
+    header = [h.strip() for h in lines[0]]
+    for col in header:
+        if col not in allowed:
+            raise InputError(path, f"header: unknown column {col!r}", f"allowed columns: {','.join(allowed)}")
+    if len(set(header)) != len(header):
+        raise InputError(path, "header: a column appears twice")
+    for col in required:
+        if col not in header:
+            raise InputError(path, f"header: missing column {col!r}", f"the header must contain {','.join(required)}")
+    rows = []
+    for line_no, row in enumerate(lines[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise InputError(path, f"line {line_no}: {len(row)} values for {len(header)} columns")
+        rows.append((line_no, {h: v.strip() for h, v in zip(header, row)}))
     if not rows:
         raise InputError(path, "no data rows", "the file has a header but no outcomes")
     return header, rows

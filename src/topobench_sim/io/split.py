@@ -8,7 +8,7 @@ from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
-from topobench_sim.io.fields import Fields, load_json
+from topobench_sim.io.fields import Fields, load_json, read_text
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import (CASE_TYPES, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case,
                                    SeqRef, Split, SplitParams)
@@ -117,7 +117,7 @@ def read_cases(path: Path, frame_counts: dict[str, int] | None = None) -> tuple[
         raise InputError(path, "file not found", "a split folder needs cases.jsonl")
     cases: list[Case] = []
     seen: set[str] = set()
-    for line_no, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+    for line_no, line in enumerate(read_text(path).splitlines(), start=1):
         if not line.strip():
             continue
         try:

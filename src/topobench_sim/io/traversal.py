@@ -10,7 +10,7 @@ from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
-from topobench_sim.io.fields import Fields, load_json
+from topobench_sim.io.fields import Fields, load_json, read_csv_rows
 from topobench_sim.records import TRAVERSAL_SCHEMA, Frame, Intrinsics, Traversal, TraversalMeta
 
 FRAMES_HEADER = ("index", "t", "image", "x", "y", "z", "yaw", "s")
@@ -37,8 +37,7 @@ def read_frames(path: Path, check_images: bool = True) -> tuple[Frame, ...]:
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found", "a traversal folder needs frames.csv")
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+    rows = read_csv_rows(path)
     if not rows:
         raise InputError(path, "empty file", f"the first line must be the header {','.join(FRAMES_HEADER)}")
     if tuple(rows[0]) != FRAMES_HEADER:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -16,43 +17,57 @@ from topobench_sim.errors import InputError
 from topobench_sim.render.base import CameraModel
 
 
+def habitat_simulator(glb: Path, width: int, height: int, hfov_deg: float):
+    """A habitat-sim simulator on `glb` with one RGB sensor at the agent's origin; (sim, habitat_sim)."""
+    try:
+        import habitat_sim
+    except ImportError:
+        raise InputError("habitat", "habitat-sim is not installed",
+                         "install it with conda (conda install habitat-sim -c aihabitat) or use --renderer pyrender") from None
+    sim_cfg = habitat_sim.SimulatorConfiguration()
+    sim_cfg.scene_id = str(glb)
+    sensor = habitat_sim.CameraSensorSpec()
+    sensor.uuid = "rgb"
+    sensor.sensor_type = habitat_sim.SensorType.COLOR
+    sensor.resolution = [height, width]
+    sensor.position = [0.0, 0.0, 0.0]  # the agent state is the camera pose
+    sensor.hfov = hfov_deg
+    agent = habitat_sim.agent.AgentConfiguration(sensor_specifications=[sensor])
+    return habitat_sim.Simulator(habitat_sim.Configuration(sim_cfg, [agent])), habitat_sim
+
+
+def render_habitat(sim, habitat_sim, positions: np.ndarray, rotations_xyzw: np.ndarray) -> Iterator[np.ndarray]:
+    """RGB uint8 images at camera poses given in habitat's own frame (y up, −z forward)."""
+    from habitat_sim.utils.common import quat_from_coeffs
+
+    agent = sim.get_agent(0)
+    for p, q in zip(np.asarray(positions, float), np.asarray(rotations_xyzw, float)):
+        state = habitat_sim.AgentState()
+        state.position = p
+        state.rotation = quat_from_coeffs(q)
+        agent.set_state(state)
+        yield np.ascontiguousarray(sim.get_sensor_observations()["rgb"][:, :, :3])
+
+
 class HabitatRenderer:
     """Renders poses through habitat-sim's simulator on the world exported as glTF binary."""
 
     name = "habitat"
 
     def __init__(self, world, condition, camera: CameraModel) -> None:
-        try:
-            import habitat_sim
-        except ImportError:
-            raise InputError("habitat", "habitat-sim is not installed",
-                             "install it with conda (conda install habitat-sim -c aihabitat) or use --renderer pyrender") from None
         from topobench_sim.world.export import export_glb
 
         self._tmp = tempfile.TemporaryDirectory()
         glb = Path(self._tmp.name) / "world.glb"
         export_glb(world, glb, condition)
-        sim_cfg = habitat_sim.SimulatorConfiguration()
-        sim_cfg.scene_id = str(glb)
-        sensor = habitat_sim.CameraSensorSpec()
-        sensor.uuid = "rgb"
-        sensor.sensor_type = habitat_sim.SensorType.COLOR
-        sensor.resolution = [camera.intrinsics.height, camera.intrinsics.width]
-        sensor.hfov = math.degrees(2 * math.atan(camera.intrinsics.width / (2 * camera.intrinsics.fx)))
-        agent = habitat_sim.agent.AgentConfiguration(sensor_specifications=[sensor])
-        self.sim = habitat_sim.Simulator(habitat_sim.Configuration(sim_cfg, [agent]))
-        self.habitat_sim = habitat_sim
+        hfov = math.degrees(2 * math.atan(camera.intrinsics.width / (2 * camera.intrinsics.fx)))
+        self.sim, self.habitat_sim = habitat_simulator(glb, camera.intrinsics.width, camera.intrinsics.height, hfov)
 
     def render(self, poses: np.ndarray) -> list[np.ndarray]:
-        """RGB uint8 images; habitat is y-up, so a z-up pose (x, y, z, yaw) maps to (x, z, −y)."""
-        import quaternion  # numpy-quaternion comes with habitat-sim
+        """RGB uint8 images; a z-up pose (x, y, z, yaw) is habitat position (x, z, −y), rotation yaw − π/2 about +y."""
+        poses = np.asarray(poses, float)
+        positions = np.stack([poses[:, 0], poses[:, 2], -poses[:, 1]], axis=1)
+        half = (poses[:, 3] - math.pi / 2) / 2
+        rotations = np.stack([np.zeros_like(half), np.sin(half), np.zeros_like(half), np.cos(half)], axis=1)
+        return list(render_habitat(self.sim, self.habitat_sim, positions, rotations))
 
-        out = []
-        agent = self.sim.get_agent(0)
-        for x, y, z, yaw in np.asarray(poses, float):
-            state = self.habitat_sim.AgentState()
-            state.position = np.array([x, z - 1.5, -y])  # sensor sits 1.5 m above the agent base by default
-            state.rotation = quaternion.from_rotation_vector([0.0, yaw - math.pi / 2, 0.0])
-            agent.set_state(state)
-            out.append(np.ascontiguousarray(self.sim.get_sensor_observations()["rgb"][:, :, :3]))
-        return out

@@ -75,12 +75,12 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     """Achieved vs target counts, the rounds that were needed, and the ratio distribution."""
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]), f"{report['bands'][t][0]:g}–{report['bands'][t][1]:g}"]
             for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], r["condition"], str(r["candidates"]),
+    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), ", ".join(r["conditions"]), str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["kept"].items())] for r in report["rounds"]]
     measured = ", ".join(f"{k}: {v}" for k, v in report["measured"].items())
     return (f"# Generation of {name}\n\n" + _md(["type", "target", "achieved", "band"], rows)
             + f"\n\nIn band: {report['in_band']:.0%} of kept cases. Variants: "
             + ", ".join(f"{k} {v}" for k, v in report["by_variant"].items())
             + f".\n\nCandidates measured: {measured}.\n\n## Rounds\n\n"
-            + _md(["round", "twins", "test condition", "candidates", "kept"], rounds)
+            + _md(["round", "twins", "worlds", "test conditions", "candidates", "in band", "kept"], rounds)
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n")

@@ -6,7 +6,6 @@ correlation between two models' scores, and the summary the mean over all model 
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -14,6 +13,7 @@ from typing import Sequence
 import numpy as np
 
 from topobench_sim.errors import InputError
+from topobench_sim.io.fields import read_csv_rows
 from topobench_sim.vpr.images import load_rgb
 from topobench_sim.vpr.model import VPRModel
 
@@ -42,8 +42,8 @@ def read_pairs(path: Path) -> list[tuple[Path, Path]]:
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found", "a CSV with columns image_a,image_b")
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
+    lines = read_csv_rows(path)
+    rows = [dict(zip(lines[0], r)) for r in lines[1:] if r] if lines else []
     if not rows or set(rows[0]) != {"image_a", "image_b"}:
         raise InputError(path, "header must be image_a,image_b", "one image pair per line")
     pairs = []

@@ -56,8 +56,8 @@ def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
 
     f = Fields(data, path)
     f.reject_unknown(_TOP)
-    size = f.list("size")
-    if len(size) != 2 or any(isinstance(s, bool) or not isinstance(s, (int, float)) or s < 6 for s in size):
+    size = f.numbers("size", 2)
+    if min(size) < 6:
         raise f.error("size", f"expected [x, y] in metres, each at least 6, got {size!r}")
     cam = CameraSpec()
     if "camera" in f.data:
@@ -71,10 +71,7 @@ def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
         tf = Fields(t, path, f"twins[{i}]")
         tf.reject_unknown({"source", "target", "fidelity"})
         twins.append(TwinSpec(tf.str("source"), tf.str("target"), tf.float("fidelity", 1.0, minimum=0.0, maximum=1.0)))
-    lighting = f.list("lighting", ["day", "dusk", "night"])
-    for name in lighting:
-        if name not in LIGHTING_PRESETS:
-            raise f.error("lighting", f"unknown preset {name!r}", f"use {', '.join(LIGHTING_PRESETS)}")
+    lighting = f.str_list("lighting", ["day", "dusk", "night"], choices=tuple(LIGHTING_PRESETS))
     return SceneRecipe(name=f.str("name"), layout=f.choice("layout", LAYOUTS), size=(float(size[0]), float(size[1])),
                        seed=f.int("seed", 0), palette=f.choice("palette", PALETTES, "mixed"),
                        furniture_density=f.float("furniture_density", 0.6, minimum=0.0, maximum=1.0),

@@ -1,0 +1,17 @@
+# A long corridor with twelve offices, half of them on each side: three exact twins, one
+# three-quarter twin and one half twin. Longer repeated stretches than corridor-rooms.
+name: corridor-long
+layout: corridor
+size: [44, 12]
+seed: 31
+rooms: 12
+palette: neutral
+furniture_density: 0.6
+camera: {width: 320, height: 240, fov_deg: 75, height_m: 1.3}
+lighting: [day, dusk, night]
+twins:
+  - {source: room-0, target: room-9, fidelity: 1.0}
+  - {source: room-2, target: room-7, fidelity: 1.0}
+  - {source: room-3, target: room-10, fidelity: 1.0}
+  - {source: room-1, target: room-8, fidelity: 0.75}
+  - {source: room-4, target: room-11, fidelity: 0.5}
