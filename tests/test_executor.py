@@ -43,7 +43,6 @@ def test_unknown_executor_is_refused():
 
 def test_local_workers_end_when_their_parent_is_killed():
     """A killed `generate` must not leave orphan workers rendering on into its output folder."""
-    import os
     import signal
     import subprocess
     import sys

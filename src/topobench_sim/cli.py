@@ -326,6 +326,24 @@ def _cmd_import(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from topobench_sim.io.atomic import refuse_overwrite, write_json_atomic
+    from topobench_sim.io.manifest import manifest, pinned_form, verify
+
+    if args.pin is not None:
+        refuse_overwrite(args.pin, args.force)
+        pinned = pinned_form(manifest(args.split))
+        write_json_atomic(args.pin, pinned)
+        print(f"pinned {len(pinned['groups'])} entries ({pinned['files']} files) of {args.split} → {args.pin}")
+        return 0
+    diffs = verify(args.split, args.against)
+    for line in diffs:
+        print(line)
+    against = args.against or args.split / "manifest.json"
+    print(f"{args.split}: {'matches' if not diffs else f'{len(diffs)} differences from'} {against}")
+    return 1 if diffs else 0
+
+
 def _cmd_stats(args: argparse.Namespace) -> int:
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.io.split import read_split
@@ -575,6 +593,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="habitat: render with our pyrender path or with habitat-sim itself (where installed)")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_import)
+
+    p = sub.add_parser("verify", formatter_class=_Formatter, help="check a split against its manifest or a pinned one",
+                       description="Hash every file of a split and compare it with the split's own manifest.json, or\n"
+                                   "with a pinned manifest (one digest per traversal) such as the one shipped for the\n"
+                                   "full benchmark; --pin writes that compact form. Exit 1 when anything differs.",
+                       epilog="examples:\n  topobench verify out/sim --against generators/topobench-sim.manifest.json\n"
+                              "  topobench verify out/sim --pin generators/topobench-sim.manifest.json --force")
+    p.add_argument("split", type=Path)
+    p.add_argument("--against", type=Path, default=None, help="pinned manifest (default: the split's manifest.json)")
+    p.add_argument("--pin", type=Path, default=None, help="write the split's pinned manifest here instead")
+    p.add_argument("--force", action="store_true", help="overwrite --pin")
+    p.set_defaults(func=_cmd_verify)
 
     p = sub.add_parser("stats", formatter_class=_Formatter, help="dataset table and ambiguity distribution of splits",
                        epilog="example:\n  topobench stats out/demo-split out/openloris-split --out out/stats")

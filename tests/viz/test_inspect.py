@@ -77,3 +77,16 @@ def test_inspect_errors_are_one_line(run_dir, tmp_path):
     assert r.returncode == 2 and "no such case" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     r = run("inspect", str(run_dir), "--case", "revisit-44-loop", "--mapper", "fabmap", "--out", str(tmp_path / "x.rrd"))
     assert r.returncode == 2 and "not in this run" in r.stderr
+
+
+def test_recordings_of_the_same_run_log_the_same_data(run_dir, tmp_path):
+    """The .rrd bytes carry Rerun's wall-clock stamps; what is logged is the same run after run."""
+    from topobench_sim.viz.inspect import recording_digest
+
+    paths = []
+    for k, case in enumerate(["revisit-44-loop", "revisit-44-loop", "revisit-14-loop"]):
+        paths.append(tmp_path / f"c{k}.rrd")
+        r = run("inspect", str(run_dir), "--case", case, "--mapper", "gm", "--out", str(paths[-1]))
+        assert r.returncode == 0, r.stderr
+    assert recording_digest(paths[0]) == recording_digest(paths[1])
+    assert recording_digest(paths[0]) != recording_digest(paths[2])

@@ -20,6 +20,7 @@ from topobench_sim.executor import Executor
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
+from topobench_sim.io.manifest import manifest
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams
@@ -247,16 +248,3 @@ def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dic
     write_json_atomic(out / "manifest.json", manifest(out))
     (gen / "progress.json").unlink(missing_ok=True)
     return report
-
-
-def manifest(split_dir: Path) -> dict:
-    """sha256 of every file of a split (but the manifest and generation logs): equal manifests, equal splits."""
-    import hashlib
-
-    split_dir = Path(split_dir)
-    files = {}
-    for p in sorted(split_dir.rglob("*")):
-        rel = p.relative_to(split_dir).as_posix()
-        if p.is_file() and rel != "manifest.json" and not rel.startswith("generation/"):
-            files[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
-    return {"schema_version": 1, "files": files}

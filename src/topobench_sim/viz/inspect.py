@@ -219,3 +219,32 @@ def inspect_failures(run: Path, out: Path | None, *, mapper: str | None = None, 
         frame = _log_case(rec, data, _run(data, case, name, doc.get("params", {}), t, grid), frame, idx)
     rec.flush()
     return target, len(failures)
+
+
+_STAMPED = {"log_time", "log_tick"}  # what Rerun stamps on every row from the wall clock and its own counter
+
+
+def recording_digest(path: Path) -> str:
+    """sha256 of what a recording logs — entity, our timelines' values, every component value —
+    leaving out what Rerun adds itself (row ids, wall-clock log times, recording properties, chunk
+    boundaries), so two recordings of the same run compare equal although their bytes differ."""
+    import hashlib
+
+    from rerun.chunk import RrdReader
+
+    rows: list[str] = []
+    for chunk in RrdReader(str(path)).stream():
+        entity = str(chunk.entity_path)
+        if entity.startswith("/__properties"):
+            continue
+        batch = chunk.to_record_batch()
+        cols = [n for n in batch.schema.names if n not in _STAMPED and not n.startswith("rerun.controls.")]
+        timelines = [n for n in cols if n in chunk.timeline_names]
+        values = {n: batch.column(n).to_pylist() for n in cols}
+        for i in range(batch.num_rows):
+            when = tuple(values[t][i] for t in timelines)
+            for n in cols:
+                if n not in timelines and values[n][i] is not None:
+                    digest = hashlib.sha256(repr(values[n][i]).encode()).hexdigest()
+                    rows.append(f"{entity} {timelines}={when} {n} {digest}")
+    return hashlib.sha256("\n".join(sorted(rows)).encode()).hexdigest()
