@@ -127,7 +127,7 @@ def bench_similarity(split: Path) -> None:
     from topobench_sim.io.descriptors import read_descriptors
 
     data = SplitData(split)
-    cases = data.split.cases
+    cases = data.split.cases[:200]  # enough for a stable figure
     names = sorted({r.traversal for c in cases for r in (c.map, c.intermediate, c.test)})
     desc = {n: read_descriptors(split, data.split.params.model, n)[0] for n in names}
     gathered = []
@@ -148,7 +148,7 @@ def bench_similarity(split: Path) -> None:
     print(f"{'path':<44}{'GFLOP/s':>9}{'share of numpy':>16}")
     print(f"{'numpy matmul, case shapes, pre-gathered':<44}{flops / t_raw / 1e9:>9.2f}{1:>15.0%}")
     print(f"{'case_similarity (gather + product)':<44}{flops / t_case / 1e9:>9.2f}{t_raw / t_case:>15.0%}")
-    print(f"{'SplitData.view (the whole case view)':<44}{flops / t_view / 1e9:>9.2f}{t_raw / t_view:>15.0%}")
+    print(f"{'SplitData.view (poses, odometry, similarity)':<44}{flops / t_view / 1e9:>9.2f}{t_raw / t_view:>15.0%}")
     print(f"{'numpy matmul, traversal × traversal':<44}{pflops / t_praw / 1e9:>9.2f}{1:>15.0%}")
     print(f"{'mining: test @ map.T (generate)':<44}{pflops / t_pair / 1e9:>9.2f}{t_praw / t_pair:>15.0%}")
 
@@ -173,6 +173,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", type=Path, default=None, help="folder for the generated splits (default: a temporary one)")
     ap.add_argument("--frames", type=int, default=24, help="frames rendered per scene")
+    ap.add_argument("--split", type=Path, default=None,
+                    help="a generated split for the sweep and similarity figures (default: the larger tiny split)")
     args = ap.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="topobench-bench-"))
     work.mkdir(parents=True, exist_ok=True)
@@ -182,8 +184,8 @@ def main() -> None:
     bench_embed()
     splits = make_splits(work)
     bench_evaluate_memory(splits, work)
-    bench_sweep(splits["large"])
-    bench_similarity(splits["large"])
+    bench_sweep(args.split or splits["large"])
+    bench_similarity(args.split or splits["large"])
     bench_scoring()
     print(f"\n(all in {time.perf_counter() - started:.0f} s; splits in {work})")
     if args.work is None:

@@ -88,6 +88,19 @@ def test_generate_fills_counts_in_band_and_resumes_to_the_same_manifest(recipe, 
     assert r.returncode == 0, r.stderr
     assert json.loads((cut / "manifest.json").read_text()) == json.loads((whole / "manifest.json").read_text())
 
+    # Rendering on worker processes or as Ray tasks makes the same bytes.
+    executors = [("--jobs", "2")]
+    try:
+        import ray  # noqa: F401
+        executors.append(("--executor", "ray", "--jobs", "2"))
+    except ImportError:
+        pass
+    for k, how in enumerate(executors):
+        other = tmp_path / f"other-{k}"
+        r = run("generate", str(recipe), "--out", str(other), "--quiet", *how)
+        assert r.returncode == 0, (how, r.stderr)
+        assert json.loads((other / "manifest.json").read_text()) == json.loads((whole / "manifest.json").read_text()), how
+
 
 def test_recipe_errors(tmp_path):
     p = tmp_path / "g.yaml"

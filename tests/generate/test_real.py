@@ -71,3 +71,14 @@ def test_missing_traversal_or_data_root_is_one_line(tmp_path):
     r = subprocess.run([TOPOBENCH, "generate", str(recipe), "--data", str(tmp_path), "--out", str(tmp_path / "s")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "traversal 'office1-1'" in r.stderr and not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[2] / "generators").glob("real-*.yaml")),
+                         ids=lambda p: p.stem)
+def test_every_shipped_real_recipe_loads(path):
+    from topobench_sim.generate.real import is_real_recipe, load_real
+
+    assert is_real_recipe(path)
+    recipe = load_real(path)
+    names = [n for m, tests in recipe.pairs for n in (m, *tests)]
+    assert len(names) == len(set(names)), "a traversal appears twice"

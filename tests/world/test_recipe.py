@@ -21,7 +21,7 @@ def test_three_shipped_recipes_cover_three_layouts():
     ("name: x\nlayout: corridor\nsize: [3, 8]\n", "field 'size'"),
     ("name: x\nlayout: corridor\nsize: [10, 8]\ntwins: [{source: room-0, target: room-1, fidelity: 2}]\n",
      "twins[0], field 'fidelity': must be at most 1.0"),
-    ("name: x\nlayout: corridor\nsize: [10, 8]\nlighting: [noon]\n", "unknown preset 'noon'"),
+    ("name: x\nlayout: corridor\nsize: [10, 8]\nlighting: [noon]\n", "unknown value 'noon'"),
     ("name: x\nlayout: corridor\nsize: [10, 8\n", "not valid YAML"),
 ])
 def test_bad_recipe(tmp_path, text, expected):

@@ -12,11 +12,11 @@ from topobench_sim.records import Case, SplitParams
 
 def case_similarity(case: Case, descriptors: Mapping[str, np.ndarray]) -> np.ndarray:
     """The L×(N+I) similarity of the case's test keyframes to its map followed by intermediate keyframes."""
-    prior = np.concatenate([descriptors[case.map.traversal][list(case.map.frames)],
-                            descriptors[case.intermediate.traversal][list(case.intermediate.frames)]
-                            if case.intermediate.frames else np.zeros((0, descriptors[case.map.traversal].shape[1]),
-                                                                      np.float32)])
-    return descriptors[case.test.traversal][list(case.test.frames)] @ prior.T
+    def rows(ref) -> np.ndarray:
+        return descriptors[ref.traversal][np.asarray(ref.frames, dtype=np.intp)]
+
+    prior = [rows(case.map), rows(case.intermediate)] if case.intermediate.frames else [rows(case.map)]
+    return rows(case.test) @ np.concatenate(prior).T
 
 
 def rederive(case: Case, descriptors: Mapping[str, np.ndarray], params: SplitParams) -> CaseMeasure:
