@@ -192,11 +192,12 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
             start = visit[int(srng.integers(len(visit)))]
             units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
                                     recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
-            plans.append((env, mname, tname, oracle))
+            plans.append((env, mname, tname, world.free))  # the oracle is rebuilt from it: a round holds many worlds
             lightings.append(cond.lighting)
         run_units(units, executor, progress, f"render round {r}")
         found, measured_before = [], sum(pool.measured.values())
-        for env, mname, tname, oracle in plans:
+        for env, mname, tname, free in plans:
+            oracle = GeodesicOracle(free)
             mdir, tdir = out / "traversals" / mname, out / "traversals" / tname
             cands = window_candidates(recipe, oracle, read_frames(mdir / "frames.csv"), embed_traversal(model, mdir, progress=progress),
                                       read_frames(tdir / "frames.csv"), embed_traversal(model, tdir, progress=progress))
@@ -206,7 +207,8 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
                     found.append((env, mname, tname, cand, variant))
         before = {t: pool.count(t) for t in CASE_TYPES}
         _select(pool, found, recipe, rng)
-        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans), "conditions": sorted(set(lightings)), "candidates": sum(pool.measured.values()) - measured_before, "in_band": len(found),
+        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans), "conditions": sorted(set(lightings)),
+                            "candidates": sum(pool.measured.values()) - measured_before, "in_band": len(found),
                             "kept": {t: pool.count(t) - before[t] for t in CASE_TYPES}})
 
     return _write(recipe, out, pool, model.id)
