@@ -88,7 +88,13 @@ def test_generate_fills_counts_in_band_and_resumes_to_the_same_manifest(recipe, 
     assert r.returncode == 0, r.stderr
     assert json.loads((cut / "manifest.json").read_text()) == json.loads((whole / "manifest.json").read_text())
 
-    # Rendering on worker processes or as Ray tasks makes the same bytes.
+    # Rendering on worker processes or as Ray tasks makes the same bytes, from a copy of the
+    # recipe in another folder (split.json records the scenes as the recipe names them).
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    for name in ("tiny.yaml", "tiny-corridor.yaml"):
+        (elsewhere / name).write_text((recipe.parent / name).read_text())
+    recipe = elsewhere / "tiny.yaml"
     executors = [("--jobs", "2")]
     try:
         import ray  # noqa: F401

@@ -57,17 +57,19 @@ class GeneratorRecipe:
     la: int = 2
     halo: float = 3.0
     seed: int = 0
+    scene_names: tuple[str, ...] = ()  # the scenes as the recipe writes them (paths relative to it)
 
     def digest(self) -> str:
         """sha256 of the resolved recipe: a resumed generation must be the same recipe."""
-        d = asdict(self)
-        d["scenes"] = [str(p) for p in self.scenes]
-        return hashlib.sha256(repr(sorted(d.items())).encode()).hexdigest()[:16]
+        return hashlib.sha256(repr(sorted(self.to_json().items())).encode()).hexdigest()[:16]
 
     def to_json(self) -> dict:
-        """The resolved recipe, as stored in split.json."""
+        """The resolved recipe, as stored in split.json: scenes as the recipe names them, with the
+        sha256 of each scene file, so the record is the same wherever the checkout lies."""
         d = asdict(self)
-        d["scenes"] = [str(p) for p in self.scenes]
+        d["scenes"] = list(self.scene_names) or [p.name for p in self.scenes]
+        d["scene_sha256"] = [hashlib.sha256(Path(p).read_bytes()).hexdigest() for p in self.scenes]
+        del d["scene_names"]
         d["bands"] = {k: list(v) for k, v in self.bands.items()}
         d["test_conditions"] = [asdict(c) for c in self.test_conditions]
         d["map_condition"] = asdict(self.map_condition)
@@ -128,6 +130,7 @@ def load_generator(path: Path) -> GeneratorRecipe:
         raise f.error("test_conditions", "empty", "give at least one condition")
     return GeneratorRecipe(
         name=f.str("name"), scenes=tuple(_scene_path(str(s), path) for s in scenes), cases=counts, bands=bands,
+        scene_names=tuple(str(s) for s in scenes),
         L=f.int("L", 10, minimum=1), d=f.float("d", 3.0, minimum=0.0), spacing=f.float("spacing", 0.5, minimum=0.1),
         stride=f.int("stride", 2, minimum=1), intermediate=f.int("intermediate", 20, minimum=0),
         map_condition=_condition(f.raw("map_condition", {"lighting": "day"}), path, "map_condition"),
