@@ -114,6 +114,12 @@ def test_recipe_errors(tmp_path):
     with pytest.raises(InputError, match="field 'scenes': nowhere.yaml not found"):
         load_generator(p)
     (tmp_path / "s.yaml").write_text(SCENE)
+    p.write_text("name: g\nscenes: [" + "x" * 5000 + ".yaml]\ncases: {A+P: 1}\n")  # found by fuzzing
+    with pytest.raises(InputError, match="not found"):
+        load_generator(p)
+    p.write_text("name: g\nscenes: [{a: 1}]\ncases: {A+P: 1}\n")
+    with pytest.raises(InputError, match="field 'scenes': expected a list of strings"):
+        load_generator(p)
     p.write_text("name: g\nscenes: [s.yaml]\ncases: {AP: 1}\n")
     with pytest.raises(InputError, match="field 'AP': unknown field"):
         load_generator(p)

@@ -83,7 +83,11 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
     data = Path(data)
     names = sorted({n for m, tests in recipe.pairs for n in (m, *tests)})
     for n in names:
-        if not (data / n).exists():
+        try:
+            found = (data / n).exists()
+        except OSError:  # a name the filesystem refuses (too long, say)
+            found = False
+        if not found:
             raise InputError(data / n, f"traversal {n!r} of {recipe_path} not found", f"download it into {data}")
     imp = importers()[recipe.source]
     with staged_dir(out, force) as tmp:

@@ -91,9 +91,12 @@ def _condition(data: object, path: Path, where: str) -> ConditionSpec:
 
 def _scene_path(text: str, recipe_path: Path) -> Path:
     for base in (recipe_path.parent, recipe_path.parent.parent, Path.cwd()):
-        p = (base / text).resolve()
-        if p.is_file():
-            return p
+        try:
+            p = (base / text).resolve()
+            if p.is_file():
+                return p
+        except OSError:  # a name the filesystem refuses (too long, say) is not a scene either
+            continue
     raise InputError(recipe_path, f"field 'scenes': {text} not found", "paths are relative to the recipe or the folder above it")
 
 
@@ -103,7 +106,7 @@ def load_generator(path: Path) -> GeneratorRecipe:
     data = load_yaml(path, "recipe", "generators/")
     f = Fields(data, path)
     f.reject_unknown(_KEYS)
-    scenes = f.list("scenes")
+    scenes = f.str_list("scenes")
     if not scenes:
         raise f.error("scenes", "no scenes", "name at least one scenes/*.yaml")
     cases = f.obj("cases")
