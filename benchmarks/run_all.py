@@ -123,7 +123,7 @@ def _best(fn, repeat: int) -> float:
 def bench_similarity(split: Path) -> None:
     """Our similarity paths against np.matmul on the same, already gathered, operands."""
     from topobench_sim.ambiguity.rederive import case_similarity
-    from topobench_sim.evaluate import SplitData
+    from topobench_sim.io.split_view import SplitData
     from topobench_sim.io.descriptors import read_descriptors
 
     data = SplitData(split)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.evaluate import SplitData
+from topobench_sim.io.split_view import SplitData
 from topobench_sim.mappers import available, default_taus, get_mapper
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "example-split"

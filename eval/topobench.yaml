@@ -4,10 +4,13 @@
 # comparison: GM τ = 0.5 (BLA_max) / 0.65 (L_A.O.@90); SM-Med 0.5 / 0.6; SM-All 0.45 / 0.6; PBU 0.3 / 0.65.
 name: topobench
 grid: 101
+# The learned baselines' descriptors: not the model that typed the split (DESIGN §3; docs/vpr.md says
+# why EfficientNet-Lite1 maps what EfficientNet-Lite0 typed). "reference" runs them on the typing model.
+model: effnet-lite1-gem
 mappers:
   gm: {}
   sm-med: {h: 9}
   sm-all: {h: 9}
-  pbu: {alpha: 1.0, beta: 1.0e-6, w_u: 7, kappa: 15.0, eta: 0.3}
-  fabmap: {p_z_e: 0.39, p_z_not_e: 0.005, p_new: 0.9}
+  pbu: {alpha: 1.0, beta: 1.0e-6, w_u: 7, kappa: 15.0, eta: 0.3, s_new: 0.35, p_leave: 0.01, p_return: 0.1}
+  fabmap: {p_z_e: 0.39, p_z_not_e: 0.005, p_new: 0.9, motion: [0.05, 0.1, 0.3, 0.4, 0.1, 0.05]}
   ratslam: {size_xy: 11, size_th: 36, cell_m: 0.5}

@@ -6,10 +6,6 @@ scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartme
 model: effnet-lite0-gem
 whitening_dim: 64
 cases: {A+P: 12, P.O.: 30, A.O.: 18}
-bands:
-  A+P: [0.9, 1.1]
-  P.O.: [0.0, 0.8]
-  A.O.: [0.35, 1.0]
 L: 10
 d: 3.0
 spacing: 0.5

@@ -10,10 +10,6 @@ worlds: 7
 model: effnet-lite0-gem
 whitening_dim: 64
 cases: {A+P: 51, P.O.: 384, A.O.: 194}
-bands:
-  A+P: [0.9, 1.1]
-  P.O.: [0.0, 0.8]
-  A.O.: [0.35, 1.0]
 L: 10
 d: 3.0
 spacing: 0.5

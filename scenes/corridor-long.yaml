@@ -1,5 +1,6 @@
 # A long corridor with twelve offices, half of them on each side: three exact twins, one
-# three-quarter twin and one half twin. Longer repeated stretches than corridor-rooms.
+# three-quarter twin and one half twin. Longer repeated stretches than corridor-rooms. The east
+# third (two corridor segments, four offices) is an unmapped wing holding four of the twins.
 name: corridor-long
 layout: corridor
 size: [44, 12]
@@ -9,6 +10,7 @@ palette: neutral
 furniture_density: 0.6
 camera: {width: 320, height: 240, fov_deg: 75, height_m: 1.3}
 lighting: [day, dusk, night]
+unmapped: [corridor-4, corridor-5, room-8, room-9, room-10, room-11]
 twins:
   - {source: room-0, target: room-9, fidelity: 1.0}
   - {source: room-2, target: room-7, fidelity: 1.0}

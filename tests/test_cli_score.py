@@ -1,19 +1,14 @@
 """`topobench score` as a user runs it: the console script on real files, and its one-line errors."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 from topobench_sim.cli import main
 
-TOPOBENCH = [str(Path(sys.executable).parent / "topobench")]
 
 
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(TOPOBENCH + list(args), capture_output=True, text=True, timeout=120)
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 def test_help_shows_an_example():

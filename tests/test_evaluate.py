@@ -8,16 +8,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from topobench_sim.evaluate import SplitData
 from topobench_sim.io.results import read_results
+from topobench_sim.io.split import read_split
+from topobench_sim.io.split_view import SplitData
 from topobench_sim.mappers import default_taus, get_mapper
 
 TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 EXAMPLE = Path(__file__).resolve().parent / "data" / "example-split"
+N_CASES = len(read_split(EXAMPLE).cases)
+# The example split's descriptors are numerical stand-ins, not a VPR model's: its mappers run on them
+# ("reference"), which for a real split would be circular (DESIGN §3: typing model ≠ mapping model).
+REF = ("--model", "reference")
 
 
-def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +29,7 @@ def run_dir(tmp_path_factory, ):
     from tests.conftest import EXAMPLE_SPLIT
 
     out = tmp_path_factory.mktemp("eval") / "run"
-    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,sm-med,sm-all,pbu,ratslam", "--out", str(out), "--quiet")
+    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,sm-med,sm-all,pbu,ratslam", "--out", str(out), "--quiet", *REF)
     assert r.returncode == 0, r.stderr
     return out
 
@@ -40,7 +44,7 @@ def test_run_folder_has_every_artifact(run_dir):
     assert set(gm["by_split"]) == {"example-split"} and set(gm["by_env"]) == {"corridor-example"}
     assert set(gm["consistency"]["bla_max"]) == {"edge_precision", "edge_recall", "cases"}
     z = np.load(run_dir / "predictions" / "gm.npz")
-    assert z["pred"].shape == (38, 101) and z["pred"].dtype.kind == "i" and len(z["case_ids"]) == 38
+    assert z["pred"].shape == (N_CASES, 101) and z["pred"].dtype.kind == "i" and len(z["case_ids"]) == N_CASES
     assert "\\toprule" in (run_dir / "table.tex").read_text()
     assert (run_dir / "curves.png").read_bytes()[:4] == b"\x89PNG"
 
@@ -52,7 +56,7 @@ def test_executors_give_the_same_bytes(run_dir, tmp_path, how):
         pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
     out = tmp_path / "run"
     r = run("evaluate", str(EXAMPLE), "--mappers", "gm,sm-med,sm-all,pbu,ratslam",
-            "--out", str(out), "--quiet", *how)
+            "--out", str(out), "--quiet", *REF, *how)
     assert r.returncode == 0, r.stderr
     for name in ["results.json", "sweep.csv", "table.md", "predictions/gm.npz", "predictions/ratslam.npz"]:
         assert (out / name).read_bytes() == (run_dir / name).read_bytes(), name
@@ -94,32 +98,39 @@ def test_one_pass_equals_per_tau_rerun_for_every_descriptor_mapper(example_split
 
 
 def test_unknown_mapper_and_existing_output(example_split, tmp_path):
-    r = run("evaluate", str(example_split), "--mappers", "netvlad", "--out", str(tmp_path / "x"))
+    r = run("evaluate", str(example_split), "--mappers", "netvlad", "--out", str(tmp_path / "x"), *REF)
     assert r.returncode == 2 and "unknown mapper" in r.stderr
     (tmp_path / "y").mkdir()
-    r = run("evaluate", str(example_split), "--mappers", "gm", "--out", str(tmp_path / "y"))
+    r = run("evaluate", str(example_split), "--mappers", "gm", "--out", str(tmp_path / "y"), *REF)
     assert r.returncode == 2 and "already exists" in r.stderr
 
 
-def test_fabmap_without_training_traversals_says_so(example_split, tmp_path):
-    r = run("evaluate", str(example_split), "--mappers", "fabmap", "--out", str(tmp_path / "f"), "--quiet")
-    assert r.returncode == 2 and "FAB-MAP needs training traversals" in r.stderr
-    assert not (tmp_path / "f").exists()
-
-
-def test_another_vpr_model_recomputes_the_similarities(example_split, tmp_path):
+def test_another_vpr_model_recomputes_the_similarities_without_writing_into_the_split(example_split, tmp_path):
+    import os
     import shutil
 
-    split = tmp_path / "split"  # embedding writes descriptors into the split: use a copy
+    split = tmp_path / "split"
     shutil.copytree(example_split, split)
+    before = sorted(p.relative_to(split).as_posix() for p in split.rglob("*"))
     out = tmp_path / "seq"
-    r = run("evaluate", str(split), "--mappers", "gm", "--model", "seqslam", "--out", str(out), "--quiet")
+    env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
+    r = subprocess.run([TOPOBENCH, "evaluate", str(split), "--mappers", "gm", "--model", "seqslam", "--out", str(out),
+                        "--quiet"], capture_output=True, text=True, timeout=600, env=env)
     assert r.returncode == 0, r.stderr
+    assert sorted(p.relative_to(split).as_posix() for p in split.rglob("*")) == before  # the input is untouched
+    assert list((tmp_path / "cache" / "splits").glob("*/descriptors/seqslam*"))  # the descriptors went to the cache
     res = read_results(out)
-    assert res.params["model"] == "seqslam"
+    assert res.params["model"] == "seqslam" and "+pw" in res.params["model_ids"][0]  # whitened on the map
     ref = np.load(out / "predictions" / "gm.npz")["pred"]
-    assert ref.shape == (38, 101)
+    assert ref.shape == (N_CASES, 101)
     # The thumbnails are colour swatches: their SeqSLAM similarities differ from the example's descriptors.
     shipped = np.array([[int(p) for p in line.split(",")[2:]] for line in
-                        (example_split / "predictions.csv").read_text().splitlines()[1:]]).reshape(38, 101)
+                        (example_split / "predictions.csv").read_text().splitlines()[1:]]).reshape(N_CASES, 101)
     assert not np.array_equal(ref, shipped)
+
+
+def test_fabmap_on_a_split_without_training_traversals_uses_the_default_codebook(example_split, tmp_path):
+    r = run("evaluate", str(example_split), "--mappers", "fabmap", "--out", str(tmp_path / "f"), "--quiet", *REF)
+    assert r.returncode == 0, r.stderr
+    doc = read_results(tmp_path / "f").mappers["fabmap"]
+    assert doc["params"] == {} and len(doc["answered"]) == 101

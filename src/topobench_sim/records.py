@@ -13,8 +13,9 @@ VARIANTS: tuple[str, ...] = ("loop", "kidnapped")
 ROLES: tuple[str, ...] = ("val", "test")
 
 TRAVERSAL_SCHEMA = 1
-SPLIT_SCHEMA = 1
+SPLIT_SCHEMA = 2
 RESULTS_SCHEMA = 1
+NOVEL_TYPES: frozenset[str] = frozenset({"A.O."})
 
 
 @dataclass(frozen=True)
@@ -101,23 +102,54 @@ class Case:
         """True when the last test keyframe shows a mapped place."""
         return self.type in REVISIT_TYPES
 
+    @property
+    def n_mapping(self) -> int:
+        """Number of mapping keyframes (map indices below it); intermediate keyframes follow."""
+        return len(self.map.frames)
+
+
+@dataclass(frozen=True)
+class MeasureParams:
+    """The constants that measure and type a window (DESIGN §3), stated once, with the reference release's defaults.
+
+    `L` test keyframes per window; `la` keyframes of sequence similarity; `alpha` the A+P ratio; `tau_a`
+    the A.O. distractor score; `t2` the similarity that makes a revisit recognisable; `halo` (m) both the
+    distractor halo and the novelty distance; ground truth within `gt_radius` (m) and `gt_heading_deg`.
+    """
+
+    L: int = 10
+    la: int = 2
+    alpha: float = 0.9
+    tau_a: float = 0.35
+    t2: float = 0.35
+    halo: float = 3.0
+    gt_radius: float = 1.5
+    gt_heading_deg: float = 90.0
+
+
+@dataclass(frozen=True)
+class OdometryNoise:
+    """The split's odometry model: σ of translation = trans·|step| + trans_floor (m) per axis, σ of yaw =
+    rot·|Δyaw| + rot_floor (rad), drawn per step from a seed of the split, the traversal and the rows."""
+
+    trans: float = 0.03
+    trans_floor: float = 0.005
+    rot: float = 0.05
+    rot_floor: float = 0.005
+
 
 @dataclass(frozen=True)
 class SplitParams:
-    """The parameters of DESIGN §3 that a split fixes, with the reference release's defaults."""
+    """The parameters a split fixes (DESIGN §3): its reference (typing) model, seed, measurement
+    constants, success radius `d`, validation share and odometry noise."""
 
     name: str
     model: str
     seed: int
-    L: int = 10
+    measure: MeasureParams = MeasureParams()
     d: float = 3.0
-    alpha: float = 0.9
-    tau_a: float = 0.35
-    la: int = 2
-    halo: float = 3.0
-    gt_radius: float = 1.5
-    gt_heading_deg: float = 90.0
     val_share: float = 0.2
+    odometry: OdometryNoise = OdometryNoise()
     schema_version: int = SPLIT_SCHEMA
 
 

@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import hashlib
 import time
 from pathlib import Path
 
 from topobench_sim.io.atomic import staged_dir
 from topobench_sim.io.outcomes import read_outcomes, read_predictions
-from topobench_sim.io.results import Results, run_record, stable_provenance, write_results
+from topobench_sim.io.results import Results, file_digest, run_record, stable_provenance, write_results
 from topobench_sim.io.split import read_split
 from topobench_sim.report.tables import summary_markdown
 from topobench_sim.scoring.outcomes import outcomes_from_predictions
 from topobench_sim.scoring.summary import ScoreSummary, summarise
-
-
-def file_digest(path: Path) -> str:
-    """sha256 of a file, recorded as provenance of what was scored."""
-    return "sha256:" + hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def score_file(path: Path, split_dir: Path | None = None) -> ScoreSummary:

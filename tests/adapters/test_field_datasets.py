@@ -1,9 +1,6 @@
 """RobotCar, Rawseeds, RELLIS-3D and ROVER fixtures in their exact layouts."""
 
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -14,11 +11,9 @@ from topobench_sim.vpr.images import load_rgb
 
 from .test_interchange import _img, _truth
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 
 
-def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=120)
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 def test_robotcar_demosaics_and_converts_ned(tmp_path):

@@ -1,9 +1,6 @@
 """A habitat-style .glb (our own world exported y-up) rendered along a trajectory in habitat's frame."""
 
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -14,7 +11,8 @@ from topobench_sim.io.traversal import read_traversal
 from topobench_sim.world import CameraSpec, SceneRecipe, build_world
 from topobench_sim.world.export import export_glb
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+
 
 
 def test_frame_conversion_matches_the_reference_rule():
@@ -38,8 +36,7 @@ def test_render_a_trajectory_through_a_glb(tmp_path):
         lines.append(f"{k * 0.5} {x} 1.3 {-y} {q[0]} {q[1]} {q[2]} {q[3]}")
     (tmp_path / "scene.traj.txt").write_text("\n".join(lines) + "\n")
     out = tmp_path / "trav"
-    r = subprocess.run([TOPOBENCH, "import", "habitat", str(glb), "--out", str(out)], capture_output=True, text=True,
-                       timeout=120)
+    r = run("import", "habitat", str(glb), "--out", str(out))
     assert r.returncode == 0, r.stderr
     trav = read_traversal(out)
     assert len(trav.frames) == 6
@@ -53,12 +50,10 @@ def test_render_a_trajectory_through_a_glb(tmp_path):
     try:
         import habitat_sim  # noqa: F401
     except ImportError:
-        r = subprocess.run([TOPOBENCH, "import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat"],
-                           capture_output=True, text=True, timeout=120)
+        r = run("import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat")
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and "habitat-sim is not installed" in r.stderr
         assert not (tmp_path / "hs").exists()
     else:
-        r = subprocess.run([TOPOBENCH, "import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat"],
-                           capture_output=True, text=True, timeout=300)
+        r = run("import", "habitat", str(glb), "--out", str(tmp_path / "hs"), "--renderer", "habitat")
         assert r.returncode == 0, r.stderr
         assert len(read_traversal(tmp_path / "hs").frames) == 6

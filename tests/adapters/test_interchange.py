@@ -2,8 +2,6 @@
 travelled distance are checked against the values written."""
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -13,11 +11,9 @@ from scipy.spatial.transform import Rotation
 
 from topobench_sim.io.traversal import read_traversal
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 
 
-def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=120)
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 def _img(path: Path, k: int) -> None:

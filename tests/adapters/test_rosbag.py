@@ -1,7 +1,5 @@
 """ROS 1 and ROS 2 bags written here with `rosbags`, then imported."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -13,7 +11,8 @@ from topobench_sim.io.traversal import read_traversal
 
 from .test_interchange import _truth
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+
 
 
 def _write_bag(path: Path, ros2: bool, compressed: bool) -> np.ndarray:
@@ -67,8 +66,7 @@ def test_bag_import(tmp_path, ros2, compressed):
     bag = tmp_path / ("office-bag" if ros2 else "office.bag")
     stamps = _write_bag(bag, ros2, compressed)
     out = tmp_path / "trav"
-    r = subprocess.run([TOPOBENCH, "import", "rosbag", str(bag), "--out", str(out)], capture_output=True, text=True,
-                       timeout=120)
+    r = run("import", "rosbag", str(bag), "--out", str(out))
     assert r.returncode == 0, r.stderr
     assert ("ROS 2" if ros2 else "ROS 1") in r.stdout and "/gt" in r.stdout
     trav = read_traversal(out)
@@ -83,6 +81,5 @@ def test_bag_import(tmp_path, ros2, compressed):
 def test_bag_without_a_pose_topic(tmp_path):
     bag = tmp_path / "x.bag"
     _write_bag(bag, False, False)
-    r = subprocess.run([TOPOBENCH, "import", "rosbag", str(bag), "--out", str(tmp_path / "t"), "--camera", "/nope"],
-                       capture_output=True, text=True, timeout=60)
+    r = run("import", "rosbag", str(bag), "--out", str(tmp_path / "t"), "--image-topic", "/nope")
     assert r.returncode == 2 and "no image topic /nope" in r.stderr and not (tmp_path / "t").exists()

@@ -1,26 +1,20 @@
-"""Mining, on two rendered traversals of one world: the revisit and the twin-induced A.O. case are found."""
-
+"""Mining real (here: rendered) traversals by the reference rules, through the window kernel: the
+revisit and the twin-induced A.O. case are found; a revisit under a strong change of appearance is
+never typed novel; A.O. cases derived by deleting the overlap are novel; every case re-checks."""
 
 import numpy as np
 import pytest
 
-from topobench_sim.ambiguity.mining import delete_overlap, ground_truth, keyframes_by_similarity
-from topobench_sim.ambiguity.rederive import rederive
-from topobench_sim.io.descriptors import read_descriptors
+from topobench_sim.ambiguity.mining import Track, derive_novel, keyframes_by_similarity, measure_windows
+from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, nearest_mapping_distance
+from topobench_sim.check import check_split
 from topobench_sim.io.split import read_split
+from topobench_sim.io.traversal import read_frames
 from topobench_sim.mine import mine
+from topobench_sim.records import MeasureParams
 from topobench_sim.render.traversal import write_rendered_traversal
 from topobench_sim.routes import RouteSpec, plan_route
 from topobench_sim.world import CameraSpec, Condition, GeodesicOracle, SceneRecipe, TwinSpec, build_world
-
-
-def test_ground_truth_needs_position_heading_and_similarity():
-    test_xy, test_yaw = np.array([[0.0, 0.0]]), np.array([0.0])
-    map_xy = np.array([[1.0, 0.0], [0.5, 0.0], [0.0, 2.0], [0.2, 0.0]])
-    map_yaw = np.array([0.3, np.pi, 0.0, 1.5])
-    assert ground_truth(test_xy, test_yaw, map_xy, map_yaw) == [(0, 3)]
-    sim = np.array([[0.2, 0.9, 0.9, 0.6]])
-    assert ground_truth(test_xy, test_yaw, map_xy, map_yaw, sim=sim, t2=0.5) == [(3,)]
 
 
 def test_keyframes_are_kept_when_similarity_drops_to_threshold():
@@ -29,35 +23,69 @@ def test_keyframes_are_kept_when_similarity_drops_to_threshold():
     assert keyframes_by_similarity(d, 0.8).tolist() == [0, 2, 3]
 
 
-def test_delete_overlap_removes_members_and_their_halo():
-    x = np.arange(10.0)
-    route = np.abs(x[:, None] - x[None])
-    keep = delete_overlap(np.arange(10), [(4,), (5,)], route, halo=2.0)
-    assert keep.tolist() == [0, 1, 8, 9]
+def _track(name, xy, desc):
+    xy = np.asarray(xy, float)
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))]
+    return Track(name, np.arange(len(xy)), Poses(xy, np.zeros(len(xy))), s, desc)
+
+
+def test_derived_a_o_window_deletes_the_overlap_and_is_novel():
+    # A map corridor of 40 keyframes 0.5 m apart whose keyframes 30–39 look like 5–14; the test
+    # revisits keyframes 5–14. Deleting every mapping keyframe within 3 m of the window leaves the
+    # look-alikes, so the derived window is novel and aliased.
+    rng = np.random.default_rng(0)
+    places = rng.normal(size=(40, 16))
+    places[30:] = places[5:15] + 0.05 * rng.normal(size=(10, 16))
+    unit = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
+    xy = np.stack([0.5 * np.arange(40), np.zeros(40)], axis=1)
+    mapt = _track("map", xy, unit(places))
+    test = _track("test", xy[5:15], unit(places[5:15] + 0.1 * rng.normal(size=(10, 16))))
+    route = np.linalg.norm(np.concatenate([xy, xy[5:15]])[:, None] - np.concatenate([xy, xy[5:15]])[None], axis=2)
+    (cand,) = measure_windows(mapt, test, route, MeasureParams(), plan=_kidnapped())
+    assert cand.verdict.kind == REVISIT and cand.type == "A+P"  # the look-alikes at 30–39 alias it
+    derived = derive_novel(cand, mapt, test, MeasureParams())
+    assert derived is not None and derived.derived and derived.type == "A.O." and derived.case_id.endswith("-ao")
+    assert derived.verdict.kind == NOVEL
+    kept = np.array(derived.map_keys)
+    assert (nearest_mapping_distance(test.poses, mapt.poses.take(kept)) > 3.0).all()
+    assert set(range(30, 40)) <= set(kept.tolist()) and not set(range(0, 21)) & set(kept.tolist())
+
+
+def _kidnapped():
+    from topobench_sim.ambiguity.mining import WindowPlan
+
+    return WindowPlan(stride=2, variants=("kidnapped",))
 
 
 @pytest.fixture(scope="module")
-def mined(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("mine")
+def twin_world():
     recipe = SceneRecipe(name="twin-corridor", layout="corridor", size=(24.0, 10.0), seed=3, rooms=6,
                          furniture_density=0.8, camera=CameraSpec(160, 120, 75.0, 1.3),
                          twins=(TwinSpec("room-0", "room-4", 1.0),))
     world = build_world(recipe)
-    oracle = GeodesicOracle(world.free)
-    tour = ("corridor-0", "room-0", "corridor-0", "room-1", "corridor-1", "room-2", "corridor-1", "room-3",
-            "corridor-2", "room-5")
-    m = plan_route(world, oracle, RouteSpec(tour, spacing=0.5, seed=1))
-    write_rendered_traversal(world, m, Condition("day"), tmp / "map")
+    return world, GeodesicOracle(world.free)
+
+
+MAP_TOUR = ("corridor-0", "room-0", "corridor-0", "room-1", "corridor-1", "room-2", "corridor-1", "room-3")
+
+
+@pytest.fixture(scope="module")
+def mined(tmp_path_factory, twin_world):
+    # The map covers the west two thirds (x < 16 m); the test revisits room 0, then walks east into
+    # room 4, which the map never saw but which is a twin of room 0.
+    tmp = tmp_path_factory.mktemp("mine")
+    world, oracle = twin_world
+    write_rendered_traversal(world, plan_route(world, oracle, RouteSpec(MAP_TOUR, spacing=0.5, seed=1)),
+                             Condition("day"), tmp / "map")
     t = plan_route(world, oracle, RouteSpec(("corridor-1", "corridor-0", "room-0", "corridor-0", "corridor-2", "room-4"),
                                             spacing=0.5, seed=2))
-    write_rendered_traversal(world, t, Condition("dusk", intensity=0.9), tmp / "test", seed=2)
-    split = mine(tmp / "map", [tmp / "test"], tmp / "split", variants=("kidnapped",), progress=False)
+    write_rendered_traversal(world, t, Condition("dusk", intensity=0.9), tmp / "test")
+    # All test roles: this small split is about what the windows are (roles are tested on their own).
+    split = mine(tmp / "map", [tmp / "test"], tmp / "split", plan=_kidnapped(), val_share=0.0, progress=False)
     return world, split, tmp / "split"
 
 
 def _region_of(world, split_dir, case):
-    from topobench_sim.io.traversal import read_frames
-
     fr = read_frames(split_dir / "traversals" / case.test.traversal / "frames.csv")[case.test.frames[-1]]
     return world.region_at(fr.x, fr.y).id
 
@@ -70,8 +98,6 @@ def test_finds_the_revisit_of_room_0(mined):
 
 def test_finds_the_twin_induced_a_o_case_in_room_4(mined):
     world, split, split_dir = mined
-    from topobench_sim.io.traversal import read_frames
-
     map_frames = read_frames(split_dir / "traversals" / "map" / "frames.csv")
     ao = [c for c in split.cases if c.type == "A.O." and not c.id.endswith("-ao")
           and _region_of(world, split_dir, c) == "room-4"]
@@ -82,12 +108,30 @@ def test_finds_the_twin_induced_a_o_case_in_room_4(mined):
     r0 = world.plan.region("room-0")
     gap = np.hypot(max(r0.x0 - fr.x, 0, fr.x - r0.x1), max(r0.y0 - fr.y, 0, fr.y - r0.y1))
     assert gap <= 1.5, (fr.x, fr.y)
-    assert best.s_minus >= split.params.tau_a
+    assert best.s_minus >= split.params.measure.tau_a
 
 
-def test_mined_types_rederive_from_the_split_alone(mined):
+def test_every_mined_case_re_checks_from_poses_and_descriptors(mined):
     _, _, split_dir = mined
-    split = read_split(split_dir)
-    desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in ("map", "test")}
-    for c in split.cases:
-        assert rederive(c, desc, split.params).type == c.type, c.id
+    assert check_split(split_dir) == []
+
+
+def test_same_route_under_strong_appearance_change_gives_no_novel_window(tmp_path, twin_world):
+    # The map by day; the same route at night with most objects moved and clutter added. Every test
+    # keyframe revisits the map, so no window is novel: whatever is unrecognisable is no case, and the
+    # only A.O. cases are those derived by deleting the overlap — each of them novel.
+    world, oracle = twin_world
+    route = plan_route(world, oracle, RouteSpec(MAP_TOUR, spacing=0.5, seed=1))
+    write_rendered_traversal(world, route, Condition("day"), tmp_path / "day")
+    write_rendered_traversal(world, route, Condition("night", moved=0.8, clutter=8, seed=5), tmp_path / "night")
+    split = mine(tmp_path / "day", [tmp_path / "night"], tmp_path / "split", progress=False)
+    report = read_split(tmp_path / "split")
+    assert split.cases and report.cases == split.cases
+    ao = [c for c in split.cases if c.type == "A.O."]
+    assert all(c.id.endswith("-ao") for c in ao), [c.id for c in ao]
+    assert check_split(tmp_path / "split") == []  # novelty of every derived A.O. case, pose ground truth, roles
+    frames = read_frames(tmp_path / "split" / "traversals" / "day" / "frames.csv")
+    for c in ao:
+        kept = Poses(np.array([[frames[i].x, frames[i].y] for i in c.map.frames]), np.zeros(len(c.map.frames)))
+        test = Poses(np.array([[frames[i].x, frames[i].y] for i in c.test.frames]), np.zeros(len(c.test.frames)))
+        assert (nearest_mapping_distance(test, kept) > 3.0).all(), c.id

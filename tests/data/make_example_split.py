@@ -2,11 +2,12 @@
 
 A numerical stand-in for a rendered world, small enough to commit: a 60 m corridor mapped
 at 1 m spacing, whose keyframes 40–49 are near-copies (twins) of keyframes 10–19. A
-revisit traversal under changed lighting repeats the corridor; a side-branch traversal
-passes new places, some of which copy map places (the A.O. material). Descriptors are
-unit vectors (one per place, plus condition noise); cases are typed by `classify_case`;
-the shipped predictions come from a greedy matcher (the GM rule) over 101 thresholds.
-Every byte is a function of SEED.
+revisit traversal under changed lighting repeats the corridor; a side-branch traversal 20 m
+away passes new places, some of which copy map places (the A.O. material). Descriptors are
+unit vectors (one per place, plus condition noise); windows are judged by the window kernel
+(`judge_window`, DESIGN §3); validation windows lie in the far part of each traversal, more than
+the halo from every test window; the shipped predictions come from a greedy matcher (the GM
+rule) over 101 thresholds. Every byte is a function of SEED.
 """
 
 from __future__ import annotations
@@ -20,13 +21,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from topobench_sim.ambiguity import assign_roles, classify_case
+from topobench_sim.ambiguity.window import Poses, judge_window
 from topobench_sim.io.descriptors import image_sha256, write_descriptors
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import write_traversal
 from topobench_sim.records import Case, Frame, Intrinsics, SeqRef, Split, SplitParams, Traversal, TraversalMeta
 from topobench_sim.scoring.outcomes import outcomes_from_predictions
-from topobench_sim.scoring.success import route_to_gt
 
 SEED = 7
 DIM = 32
@@ -79,10 +79,11 @@ def build(out: Path) -> None:
     map_xy = np.stack([np.arange(n_map, dtype=float), np.zeros(n_map)], axis=1)
     map_desc = _unit(places + 0.15 * rng.normal(size=places.shape) / np.sqrt(DIM))
     rev_desc = _unit(places + 0.55 * rng.normal(size=places.shape) / np.sqrt(DIM))
-    # Side branch: 30 new places 20 m off the corridor; 20–29 copy map places 25–34.
-    n_side = 30
+    # Side branch: 48 new places 20 m off the corridor; 20–29 copy map places 25–34, 40–47 map places 50–57.
+    n_side = 48
     side_places = _unit(rng.normal(size=(n_side, DIM)))
     side_places[20:30] = _unit(places[25:35] + 0.35 * rng.normal(size=(10, DIM)) / np.sqrt(DIM))
+    side_places[40:48] = _unit(places[50:58] + 0.35 * rng.normal(size=(8, DIM)) / np.sqrt(DIM))
     side_xy = np.stack([np.arange(n_side, dtype=float) + 15.0, np.full(n_side, 20.0)], axis=1)
     side_desc = _unit(side_places + 0.55 * rng.normal(size=side_places.shape) / np.sqrt(DIM))
 
@@ -93,53 +94,48 @@ def build(out: Path) -> None:
     _write_traversal(out, "corridor-revisit", map_xy, rev_desc, "dusk")
     _write_traversal(out, "corridor-side", side_xy, side_desc, "dusk")
 
-    params = SplitParams(name="example-split", model=MODEL, seed=SEED, L=L)
+    params = SplitParams(name="example-split", model=MODEL, seed=SEED)
+    p = params.measure
     taus = np.linspace(0.0, 1.0, 101)
-    specs = []  # (test traversal, last test row, variant)
-    for end in (14, 17, 19, 44, 47, 49, 23, 26, 29, 33, 36, 52, 55, 58):
-        for variant in ("loop", "kidnapped"):
-            specs.append(("corridor-revisit", end, variant))
-    for end in (24, 27, 29, 12, 15):
-        for variant in ("loop", "kidnapped"):
-            specs.append(("corridor-side", end, variant))
+    # (test traversal, last test row, variant, role): validation windows more than the halo from test ones.
+    specs = [("corridor-revisit", end, v, "test") for end in (14, 17, 19, 23, 26, 29, 33) for v in ("loop", "kidnapped")]
+    specs += [("corridor-revisit", end, v, "val") for end in (47, 55) for v in ("loop", "kidnapped")]
+    specs += [("corridor-side", end, v, "test") for end in (24, 27, 29, 12) for v in ("loop", "kidnapped")]
+    specs += [("corridor-side", end, v, "val") for end in (47,) for v in ("loop", "kidnapped")]
 
     desc = {"corridor-map": map_desc, "corridor-revisit": rev_desc, "corridor-side": side_desc}
     xy = {"corridor-map": map_xy, "corridor-revisit": map_xy, "corridor-side": side_xy}
     drafts = []
-    for test_trav, end, variant in specs:
-        test_rows = list(range(end - L + 1, end + 1))
+    for test_trav, end, variant, role in specs:
+        test_rows = list(range(end - p.L + 1, end + 1))
         inter_rows = list(range(max(0, test_rows[0] - 4), test_rows[0])) if variant == "loop" else []
         map_rows = list(range(n_map))
         prior_xy = np.concatenate([map_xy[map_rows], xy[test_trav][inter_rows]])
         prior_desc = np.concatenate([map_desc[map_rows], desc[test_trav][inter_rows]])
-        test_xy = xy[test_trav][test_rows]
         # Route distance on this straight corridor and its parallel branch is the Euclidean distance.
         route = np.linalg.norm(prior_xy[:, None] - prior_xy[None], axis=2)
-        gap = np.linalg.norm(test_xy[:, None] - prior_xy[None], axis=2)
-        gt = [tuple(int(j) for j in np.flatnonzero(g <= params.gt_radius)) for g in gap]
         sim = desc[test_trav][test_rows] @ prior_desc.T
-        m = classify_case(sim, gt, route, alpha=params.alpha, tau_a=params.tau_a, la=params.la, halo=params.halo)
-        if m.type is None:
+        v = judge_window(sim, Poses(xy[test_trav][test_rows], np.zeros(len(test_rows))),
+                         Poses(prior_xy, np.zeros(len(prior_xy))), n_map, p, route=route)
+        if v.type is None:
             continue
-        r2g = route_to_gt(route, gt[-1])
         pred = greedy_predictions(sim, taus)
         cid = f"{test_trav.split('-')[1]}-{end:02d}-{variant}"
-        drafts.append((cid, m, variant, map_rows, inter_rows, test_trav, test_rows, gt, r2g, pred))
+        drafts.append((cid, v, variant, role, map_rows, inter_rows, test_trav, test_rows, pred))
 
-    roles = assign_roles([d[0] for d in drafts], [d[1].type for d in drafts],
-                         ["corridor-example"] * len(drafts), params.val_share, SEED)
     cases = []
     rows = []
-    for (cid, m, variant, map_rows, inter_rows, test_trav, test_rows, gt, r2g, pred), role in zip(drafts, roles):
+    for cid, v, variant, role, map_rows, inter_rows, test_trav, test_rows, pred in drafts:
+        m = v.measure
         cases.append(Case(id=cid, env="corridor-example", type=m.type, variant=variant, role=role,
                           map=SeqRef("corridor-map", tuple(map_rows)),
                           intermediate=SeqRef(test_trav, tuple(inter_rows)),
-                          test=SeqRef(test_trav, tuple(test_rows)), gt=tuple(gt),
-                          route_to_gt=tuple(round(float(r), 9) for r in r2g),
+                          test=SeqRef(test_trav, tuple(test_rows)), gt=v.gt,
+                          route_to_gt=tuple(round(float(r), 9) for r in v.route_to_gt),
                           s_plus=None if m.s_plus is None else round(m.s_plus, 9),
                           s_minus=None if m.s_minus is None else round(m.s_minus, 9),
                           ratio=None if m.ratio is None else round(m.ratio, 9), distractor=m.distractor))
-        rows += [(cid, f"{t:.2f}", int(p)) for t, p in zip(taus, pred)]
+        rows += [(cid, f"{t:.2f}", int(pr)) for t, pr in zip(taus, pred)]
     write_split_files(Split(params, tuple(cases), {"generator": "tests/data/make_example_split.py", "seed": SEED}), out)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

@@ -4,77 +4,68 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from topobench_sim.ambiguity.rederive import rederive
+from topobench_sim.check import check_split
 from topobench_sim.errors import InputError
 from topobench_sim.generate.recipe import load_generator
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.io.split import read_split
+from topobench_sim.vpr.split_models import split_model
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import TINY_SCENE, TOPOBENCH, write_tiny_recipe
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+
 ROOT = Path(__file__).resolve().parents[2]
-SCENE = """name: tiny-corridor
-layout: corridor
-size: [24, 8]
-seed: 4
-rooms: 6
-furniture_density: 0.8
-camera: {width: 96, height: 72, fov_deg: 75, height_m: 1.3}
-twins: [{source: room-0, target: room-4, fidelity: 1.0}, {source: room-1, target: room-3, fidelity: 0.5}]
-"""
-GENERATOR = """name: tiny
-seed: 3
-scenes: [tiny-corridor.yaml]
-cases: {A+P: 2, P.O.: 4, A.O.: 2}
-max_rounds: 4
-whitening_dim: 16
-test_conditions: [{lighting: dusk}]
-"""
 
 
 @pytest.fixture
 def recipe(tmp_path) -> Path:
-    (tmp_path / "tiny-corridor.yaml").write_text(SCENE)
-    (tmp_path / "tiny.yaml").write_text(GENERATOR)
-    return tmp_path / "tiny.yaml"
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=900)
+    return write_tiny_recipe(tmp_path)
 
 
 def _check(split_dir: Path, recipe) -> dict:
     split = read_split(split_dir)
     counts = {t: sum(c.type == t for c in split.cases) for t in ("A+P", "P.O.", "A.O.")}
-    names = {c.test.traversal for c in split.cases} | {c.map.traversal for c in split.cases}
-    desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in names}
+    assert check_split(split_dir) == []  # every type re-derived from poses and descriptors; roles apart
     for c in split.cases:
-        m = rederive(c, desc, split.params)
-        assert m.type == c.type, c.id
         value = c.s_minus if c.type == "A.O." else c.ratio
         lo, hi = recipe.bands[c.type]
         assert lo <= value <= hi
+    assert {c.role for c in split.cases} == {"val", "test"}
     assert "+pw" in split.params.model  # the reference model carries its whitening
+    # The mapping model (≠ the typing model) is whitened on the training worlds and stored for every traversal.
+    mapping = split_model(split_dir, recipe.mapping_model)
+    assert mapping is not None and mapping.id != split.params.model
+    names = {c.test.traversal for c in split.cases} | {c.map.traversal for c in split.cases}
+    assert {p.name for p in (split_dir / "traversals").iterdir()} == names  # unused traversals are pruned
+    for n in names:
+        read_descriptors(split_dir, mapping.id, n)
     return counts
 
 
+def _manifest(split: Path) -> dict:
+    return json.loads((split / "manifest.json").read_text())
+
+
 @pytest.mark.slow
-def test_generate_fills_counts_in_band_and_resumes_to_the_same_manifest(recipe, tmp_path):
-    whole = tmp_path / "whole"
-    r = run("generate", str(recipe), "--out", str(whole), "--quiet")
-    assert r.returncode == 0, r.stderr
-    counts = _check(whole, load_generator(recipe))
+def test_generate_fills_the_counts_in_band_with_every_case_what_its_type_says(tiny_split, tmp_path):
+    counts = _check(tiny_split, load_generator(write_tiny_recipe(tmp_path)))
     assert counts == {"A+P": 2, "P.O.": 4, "A.O.": 2}
-    assert (whole / "generation" / "report.md").is_file() and (whole / "generation" / "ratios.png").is_file()
-    again = run("generate", str(recipe), "--out", str(whole), "--quiet")
+    assert (tiny_split / "generation" / "report.md").is_file() and (tiny_split / "generation" / "ratios.png").is_file()
+
+
+def test_a_finished_split_is_not_overwritten(tiny_split, recipe):
+    again = run("generate", str(recipe), "--out", str(tiny_split), "--quiet")
     assert again.returncode == 2 and "already exists" in again.stderr
 
-    # Interrupt a second run once its first traversal is on disk, then start it again.
+
+@pytest.mark.slow
+def test_an_interrupted_generation_resumes_to_the_same_bytes(tiny_split, recipe, tmp_path):
+    # Kill a run once its first traversal is on disk, then start it again.
     cut = tmp_path / "cut"
     proc = subprocess.Popen([TOPOBENCH, "generate", str(recipe), "--out", str(cut), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -86,26 +77,19 @@ def test_generate_fills_counts_in_band_and_resumes_to_the_same_manifest(recipe, 
     assert not (cut / "split.json").exists()
     r = run("generate", str(recipe), "--out", str(cut), "--quiet")
     assert r.returncode == 0, r.stderr
-    assert json.loads((cut / "manifest.json").read_text()) == json.loads((whole / "manifest.json").read_text())
+    assert _manifest(cut) == _manifest(tiny_split)
 
-    # Rendering on worker processes or as Ray tasks makes the same bytes, from a copy of the
-    # recipe in another folder (split.json records the scenes as the recipe names them).
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    for name in ("tiny.yaml", "tiny-corridor.yaml"):
-        (elsewhere / name).write_text((recipe.parent / name).read_text())
-    recipe = elsewhere / "tiny.yaml"
-    executors = [("--jobs", "2")]
-    try:
-        import ray  # noqa: F401
-        executors.append(("--executor", "ray", "--jobs", "2"))
-    except ImportError:
-        pass
-    for k, how in enumerate(executors):
-        other = tmp_path / f"other-{k}"
-        r = run("generate", str(recipe), "--out", str(other), "--quiet", *how)
-        assert r.returncode == 0, (how, r.stderr)
-        assert json.loads((other / "manifest.json").read_text()) == json.loads((whole / "manifest.json").read_text()), how
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", [("--jobs", "2"), ("--executor", "ray", "--jobs", "2")], ids=["jobs", "ray"])
+def test_worker_processes_and_ray_make_the_same_bytes_from_a_copied_recipe(tiny_split, tmp_path, how):
+    # split.json records the scenes as the recipe names them, so a copy in another folder is the same split.
+    if "ray" in how:
+        pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+    recipe = write_tiny_recipe(tmp_path / "elsewhere")
+    r = run("generate", str(recipe), "--out", str(tmp_path / "other"), "--quiet", *how)
+    assert r.returncode == 0, (how, r.stderr)
+    assert _manifest(tmp_path / "other") == _manifest(tiny_split), how
 
 
 def test_recipe_errors(tmp_path):
@@ -113,7 +97,7 @@ def test_recipe_errors(tmp_path):
     p.write_text("name: g\nscenes: [nowhere.yaml]\ncases: {A+P: 1}\n")
     with pytest.raises(InputError, match="field 'scenes': nowhere.yaml not found"):
         load_generator(p)
-    (tmp_path / "s.yaml").write_text(SCENE)
+    (tmp_path / "s.yaml").write_text(TINY_SCENE)
     p.write_text("name: g\nscenes: [" + "x" * 5000 + ".yaml]\ncases: {A+P: 1}\n")  # found by fuzzing
     with pytest.raises(InputError, match="not found"):
         load_generator(p)
@@ -125,6 +109,9 @@ def test_recipe_errors(tmp_path):
         load_generator(p)
     p.write_text("name: g\nscenes: [s.yaml]\ncases: {A+P: 1}\nbands: {A+P: [1.1, 0.9]}\n")
     with pytest.raises(InputError, match="expected \\[low, high\\]"):
+        load_generator(p)
+    p.write_text("name: g\nscenes: [s.yaml]\ncases: {P.O.: 1}\nbands: {P.O.: [0.0, 0.95]}\n")  # P.O. is r < α
+    with pytest.raises(InputError, match="leaves the type's definition"):
         load_generator(p)
 
 

@@ -1,19 +1,20 @@
 """Rebuilding a real split from a dataset root: rendered traversals written in OpenLORIS's layout."""
 
-import subprocess
-import sys
+import json
 from pathlib import Path
 
 import cv2
 import pytest
 from scipy.spatial.transform import Rotation
 
+from topobench_sim.check import check_split
 from topobench_sim.io.split import read_split
 from topobench_sim.render.traversal import render_route
 from topobench_sim.routes import RouteSpec, plan_route
 from topobench_sim.world import CameraSpec, Condition, GeodesicOracle, SceneRecipe, TwinSpec, build_world
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+
 
 
 def write_openloris(root: Path, world, route, condition) -> None:
@@ -37,39 +38,40 @@ def write_openloris(root: Path, world, route, condition) -> None:
 
 @pytest.mark.slow
 def test_generate_rebuilds_a_real_split_from_the_data_root(tmp_path):
-    world = build_world(SceneRecipe(name="office", layout="corridor", size=(24.0, 10.0), seed=3, rooms=6,
+    world = build_world(SceneRecipe(name="office", layout="corridor", size=(32.0, 10.0), seed=3, rooms=8,
                                     furniture_density=0.8, camera=CameraSpec(160, 120, 75.0, 1.3),
-                                    twins=(TwinSpec("room-0", "room-4", 1.0),)))
+                                    twins=(TwinSpec("room-0", "room-6", 1.0),)))
     oracle = GeodesicOracle(world.free)
     data = tmp_path / "openloris"
+    # The map stays west of x = 16 m; the test walks on into room 6 (a twin of room 0) where it never went.
     m = plan_route(world, oracle, RouteSpec(("corridor-0", "room-0", "corridor-0", "room-1", "corridor-1", "room-2",
-                                             "corridor-2", "room-5"), 0.5, seed=1))
+                                             "corridor-1", "room-3"), 0.5, seed=1))
     write_openloris(data / "office1-1", world, m, Condition("day"))
-    t = plan_route(world, oracle, RouteSpec(("corridor-1", "corridor-0", "room-0", "corridor-0", "corridor-2", "room-4"),
+    t = plan_route(world, oracle, RouteSpec(("corridor-1", "corridor-0", "room-0", "corridor-0", "corridor-3", "room-6"),
                                             0.5, seed=2))
     write_openloris(data / "office1-2", world, t, Condition("dusk"))
     recipe = tmp_path / "real-tiny.yaml"
     recipe.write_text("name: real-tiny\nsource: openloris\nsetting: indoor\nt2: 0.35\n"
                       "pairs:\n  - {map: office1-1, tests: [office1-2]}\n")
     out = tmp_path / "split"
-    r = subprocess.run([TOPOBENCH, "generate", str(recipe), "--data", str(data), "--out", str(out), "--quiet"],
-                       capture_output=True, text=True, timeout=600)
+    r = run("generate", str(recipe), "--data", str(data), "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     split = read_split(out)
-    assert {c.type for c in split.cases} >= {"P.O.", "A.O."}
+    assert "P.O." in {c.type for c in split.cases}
+    assert check_split(out) == []
+    windows = json.loads((out / "generation" / "report.json").read_text())["windows"]
+    assert windows.get("A.O.", 0) + windows.get("novel below τ_a", 0) > 0  # the walk into room 6 is novel
     assert split.recipe["source"] == "openloris" and split.recipe["setting"] == "indoor"
-    s = subprocess.run([TOPOBENCH, "stats", str(out)], capture_output=True, text=True, timeout=120)
+    s = run("stats", str(out))
     assert s.returncode == 0 and "| real-tiny | office | indoor |" in s.stdout
 
 
 def test_missing_traversal_or_data_root_is_one_line(tmp_path):
     recipe = tmp_path / "r.yaml"
     recipe.write_text("name: r\nsource: openloris\nsetting: indoor\npairs:\n  - {map: office1-1, tests: [office1-2]}\n")
-    r = subprocess.run([TOPOBENCH, "generate", str(recipe), "--out", str(tmp_path / "s")], capture_output=True,
-                       text=True, timeout=60)
+    r = run("generate", str(recipe), "--out", str(tmp_path / "s"))
     assert r.returncode == 2 and "needs the downloaded data" in r.stderr
-    r = subprocess.run([TOPOBENCH, "generate", str(recipe), "--data", str(tmp_path), "--out", str(tmp_path / "s")],
-                       capture_output=True, text=True, timeout=60)
+    r = run("generate", str(recipe), "--data", str(tmp_path), "--out", str(tmp_path / "s"))
     assert r.returncode == 2 and "traversal 'office1-1'" in r.stderr and not (tmp_path / "s").exists()
 
 

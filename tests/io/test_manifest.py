@@ -3,13 +3,12 @@ form, and a changed, missing or extra traversal is named."""
 
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 from topobench_sim.io.manifest import manifest, pinned_form, verify
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "data" / "example-split"
 
 
@@ -39,14 +38,14 @@ def test_verify_names_what_changed(tmp_path):
 def test_cli_pin_then_verify(tmp_path):
     split = _split(tmp_path)
     pin = tmp_path / "pinned.json"
-    r = subprocess.run([TOPOBENCH, "verify", str(split), "--pin", str(pin)], capture_output=True, text=True)
+    r = run("verify", str(split), "--pin", str(pin))
     assert r.returncode == 0 and "pinned" in r.stdout
     groups = json.loads(pin.read_text())["groups"]
     assert "traversals/corridor-map" in groups and "cases.jsonl" in groups
-    r = subprocess.run([TOPOBENCH, "verify", str(split), "--against", str(pin)], capture_output=True, text=True)
+    r = run("verify", str(split), "--against", str(pin))
     assert r.returncode == 0 and "matches" in r.stdout
     (split / "cases.jsonl").write_text((split / "cases.jsonl").read_text() + "\n")
-    r = subprocess.run([TOPOBENCH, "verify", str(split), "--against", str(pin)], capture_output=True, text=True)
+    r = run("verify", str(split), "--against", str(pin))
     assert r.returncode == 1 and "differs: cases.jsonl" in r.stdout
-    r = subprocess.run([TOPOBENCH, "verify", str(split), "--pin", str(pin)], capture_output=True, text=True)
+    r = run("verify", str(split), "--pin", str(pin))
     assert r.returncode == 2 and r.stderr.count("\n") == 1

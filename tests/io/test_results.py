@@ -14,7 +14,7 @@ def test_results_round_trip(example_split, tmp_path):
     run = write_score_run(score_file(src), src, tmp_path / "run")
     res = read_results(run)
     assert list(res.mappers) == ["outcomes"]
-    assert res.mappers["outcomes"]["operating_points"]["bla_max"]["tau"] == 0.5
+    assert res.mappers["outcomes"]["operating_points"]["bla_max"]["tau"] == score_file(src).operating_points["bla_max"].tau
     assert res.provenance["inputs"][str(src)].startswith("sha256:")
     assert "wall_s" not in json.dumps(res.to_json())  # varying facts live in run.json
     assert "wall_s" in json.loads((run / "run.json").read_text())

@@ -12,7 +12,7 @@ from topobench_sim.io.split import read_split, write_split_files
 
 def test_example_split_loads(example_split):
     split = read_split(example_split)
-    assert split.params.L == 10 and split.params.d == 3.0
+    assert split.params.measure.L == 10 and split.params.d == 3.0 and split.params.measure.halo == 3.0
     assert {c.type for c in split.cases} == {"A+P", "P.O.", "A.O."}
     assert {c.variant for c in split.cases} == {"loop", "kidnapped"}
     assert {c.role for c in split.cases} == {"val", "test"}
@@ -44,7 +44,7 @@ def _copy_with_case_edit(example_split: Path, tmp_path: Path, edit) -> Path:
     (lambda c: c.update(typo=1), "field 'typo': unknown field"),
     (lambda c: c.update(variant="kidnapped"), "a kidnapped case has no intermediate keyframes"),
     (lambda c: c["gt"].pop(), "lists for 10 test keyframes"),
-    (lambda c: c.update(type="A.O."), "type A.O. but the last test keyframe has a ground-truth match"),
+    (lambda c: c.update(type="A.O."), "a novel (A.O.) case has a mapping keyframe in its ground truth"),
     (lambda c: c["test"]["frames"].__setitem__(0, 999), "row 999 is past the end of corridor-revisit"),
     (lambda c: c["route_to_gt"].pop(), "distances for 64 map indices"),
     (lambda c: c.update(distractor=500), "field 'distractor'"),

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
 from topobench_sim.mappers import CaseView
-from topobench_sim.records import Case, SeqRef, SplitParams
+from topobench_sim.mappers.base import ImageSource
+from topobench_sim.records import SplitParams
 
 
 def make_view(map_desc: np.ndarray, test_desc: np.ndarray, inter_desc: np.ndarray | None = None,
-              poses: np.ndarray | None = None, odometry: np.ndarray | None = None, images=None, training=()) -> CaseView:
+              odometry: np.ndarray | None = None, images=None) -> CaseView:
     """A CaseView whose similarities are the given descriptors' cosines (rows are normalised here)."""
     def unit(x):
         x = np.asarray(x, float)
@@ -18,15 +21,11 @@ def make_view(map_desc: np.ndarray, test_desc: np.ndarray, inter_desc: np.ndarra
     m, i, t = unit(map_desc), unit(inter_desc) if len(inter_desc) else inter_desc, unit(test_desc)
     desc = np.concatenate([m, i, t]) if len(i) else np.concatenate([m, t])
     n, ni, nt = len(m), len(i), len(t)
-    case = Case(id="c", env="e", type="P.O.", variant="loop" if ni else "kidnapped", role="test",
-                map=SeqRef("m", tuple(range(n))), intermediate=SeqRef("t", tuple(range(ni))),
-                test=SeqRef("t", tuple(range(ni, ni + nt))), gt=tuple(((0,),) * nt), route_to_gt=tuple([0.0] * (n + ni)),
-                s_plus=None, s_minus=None, ratio=None, distractor=None)
     total = n + ni + nt
-    poses = np.zeros((total, 3)) if poses is None else poses
     odometry = np.zeros((total, 3)) if odometry is None else odometry
-    paths = tuple(f"img{k}" for k in range(total))
-    loader = (lambda p: images[int(str(p)[3:])]) if images is not None else None
-    return CaseView(case=case, params=SplitParams(name="s", model="m", seed=0), n_map=n, n_inter=ni, n_test=nt,
-                    desc=desc, sim=desc[n:] @ desc[: n + ni].T, poses=poses, s=np.arange(total, dtype=float),
-                    odometry=odometry, image_paths=paths, training=training, image_loader=loader)
+    # Content keys, as a split gives them: mappers cache by them (FAB-MAP's words, RatSLAM's map phase).
+    keys = tuple(hashlib.sha256(np.ascontiguousarray(images[k]).tobytes()).hexdigest() if images is not None
+                 else f"img{k}" for k in range(total))
+    source = ImageSource((lambda k: images[k]) if images is not None else (lambda k: np.zeros((8, 8, 3), np.uint8)), total)
+    return CaseView(params=SplitParams(name="s", model="m", seed=0), n_map=n, n_inter=ni, n_test=nt, desc=desc,
+                    sim=desc[n:] @ desc[: n + ni].T, odometry=odometry, image_keys=keys, images=source)

@@ -41,7 +41,7 @@ def test_one_pass_sweep_equals_a_per_tau_rerun_for_the_learned_mappers():
     m = rng.normal(size=(30, 16))
     t = m[[5, 6, 7, 8, 20, 21, 22, 23, 24, 25]] + 0.8 * rng.normal(size=(10, 16))
     inter = m[[1, 2, 3]] + 0.5 * rng.normal(size=(3, 16))
-    for view in (make_view(m, t), make_view(m, t, inter)):
+    for view in (make_view(m, t), make_view(m, t, inter), _loop_revisit(0.5, 0.6)):
         for mapper in (GreedyMatching(), SequenceMatching("median", name="sm-med"),
                        SequenceMatching("all", name="sm-all"), BeliefUpdate()):
             taus = default_taus(mapper)
@@ -96,3 +96,90 @@ def test_novel_place_is_rejected_at_a_high_threshold(mapper):
     rng = np.random.default_rng(4)
     view = make_view(rng.normal(size=(30, 64)), rng.normal(size=(10, 64)))
     assert mapper.run(view, np.array([0.9])).pred[0] == -1
+
+
+# ---- PBU's "new place" state ------------------------------------------------------------------------
+
+def _reference_pbu(view, tau: float, alpha=1.0, beta=1e-6, w_u=7, kappa=15.0, eta=0.3) -> int:
+    """The belief update of the reference release, with no state for an unmapped place (what PBU did
+    before it had one): every node exists from the start, α within w_u nodes, β beyond."""
+    n = view.n_prior
+    b = np.full(n, 1.0 / n)
+    loc = -1
+    for row, q in enumerate(view.sim):
+        c = np.r_[0.0, np.cumsum(b)]
+        near = c[np.clip(np.arange(n) + w_u + 1, 0, n)] - c[np.clip(np.arange(n) - w_u, 0, n)]
+        b = (alpha * near + beta * (c[-1] - near)) * np.exp(kappa * (q - q.max()))
+        b /= b.sum()
+        j = int(np.argmax(b))
+        if row >= view.n_inter and b[j] >= eta and q[j] > tau:
+            loc = j
+    return loc
+
+
+def _loop_revisit(shared: float, mapped: float):
+    """A loop-variant case: 40 mapped places, 10 intermediate keyframes of an unmapped stretch, then 4
+    more unmapped test keyframes and 6 that revisit map places 20…25. Every test keyframe also keeps
+    `shared` similarity with the newest intermediate keyframe (the same lighting, the robot's own
+    recent path); the revisited places score `mapped`."""
+    basis = np.eye(128)
+    m, inter = basis[:40], basis[40:50]
+    test = []
+    for t in range(10):
+        place = basis[60 + t] if t < 4 else m[20 + t - 4]
+        test.append(shared * inter[-1] + mapped * place + np.sqrt(1 - shared ** 2 - mapped ** 2) * basis[100 + t])
+    return make_view(m, np.array(test), inter)
+
+
+@pytest.mark.parametrize("shared,mapped", [(0.5, 0.6), (0.6, 0.7)])
+def test_pbu_leaves_its_own_recent_path_for_the_mapped_place(shared, mapped):
+    view = _loop_revisit(shared, mapped)
+    n_prior = view.n_prior
+    assert _reference_pbu(view, 0.0) == n_prior - 1                 # pinned to the newest intermediate node
+    assert GreedyMatching().run(view, np.array([0.0])).pred[0] == 25
+    out = BeliefUpdate().run(view, np.array([0.0, 0.5]))
+    assert out.pred.tolist() == [25, 25]                            # the belief re-localised onto the map
+
+
+def test_pbu_believes_new_place_through_an_unmapped_stretch():
+    # Loop variant: the test leaves the intermediate stretch and runs through places the map does not
+    # have; each looks a little like some map place (0.3), never like the same one twice.
+    rng = np.random.default_rng(5)
+    basis = np.linalg.qr(rng.normal(size=(128, 128)))[0]
+    m, inter = basis[:40], basis[40:50]
+    test = np.array([0.3 * m[(7 * t) % 40] + 0.954 * basis[60 + t] for t in range(10)])
+    test[0] = 0.8 * inter[-1] + 0.6 * basis[59]                    # still beside the last intermediate keyframe
+    view = make_view(m, test, inter)
+    pbu = BeliefUpdate()
+    beliefs = list(pbu.beliefs(view))[view.n_inter:]              # after each test keyframe
+    assert view.n_map <= int(np.argmax(beliefs[0])) < view.n_prior  # first: on its own recent path
+    assert beliefs[-1][-1] > 0.9                                   # last: a place the map does not have
+    assert pbu.run(view, np.array([0.0])).pred[0] == -1            # at the most permissive τ: "not mapped"
+    assert GreedyMatching().run(view, np.array([0.0])).pred[0] < view.n_map  # GM takes a look-alike
+
+
+def test_pbu_never_believes_in_keyframes_not_yet_seen():
+    # Intermediate keyframe 2 looks like keyframe 8 (the corridor ahead): a belief over every node
+    # from the start would put mass there; PBU's nodes exist only from their own keyframe on.
+    basis = np.eye(64)
+    m, inter = basis[:20], basis[20:30].copy()
+    inter[2] = 0.6 * basis[22] + 0.8 * basis[28]
+    test = 0.9 * basis[[29, 29, 29]] + 0.436 * basis[[40, 41, 42]]
+    view = make_view(m, test, inter)
+    pbu = BeliefUpdate()
+    for row, b in enumerate(pbu.beliefs(view)):
+        n_exist = view.n_map + min(row + 1, view.n_inter)
+        assert len(b) == n_exist + 1 and np.isclose(b.sum(), 1.0)
+        if row < view.n_inter:
+            assert int(np.argmax(b)) == view.n_map + row                  # the robot is at its newest keyframe
+    assert pbu.run(view, np.array([0.5])).pred[0] == view.n_map + 9
+
+
+def test_pbu_transition_is_a_markov_chain():
+    pbu = BeliefUpdate()
+    for n_map, n_exist in ((30, 30), (30, 34), (5, 5)):
+        for k in range(n_exist + 1):
+            b = np.zeros(n_exist + 1)
+            b[k] = 1.0
+            out = pbu.predict(b, n_map)
+            assert np.isclose(out.sum(), 1.0) and (out >= 0).all()

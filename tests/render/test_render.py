@@ -1,7 +1,5 @@
 """Rendering a tiny world end to end, as a user runs it: build, render, preview; same seed, same bytes."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -11,7 +9,9 @@ import trimesh
 
 from topobench_sim.io.traversal import read_traversal
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
+from tests.conftest import topobench_process
+
 TINY = """name: tiny
 layout: corridor
 size: [12, 8]
@@ -20,10 +20,6 @@ rooms: 4
 camera: {width: 64, height: 48, fov_deg: 75, height_m: 1.3}
 twins: [{source: room-0, target: room-2, fidelity: 1.0}]
 """
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=300)
 
 
 @pytest.fixture
@@ -56,9 +52,9 @@ def test_render_a_traversal_end_to_end_and_reproducibly(tiny, tmp_path):
     np.testing.assert_allclose(np.diff(s), 1.0, atol=1e-6)
     img = cv2.imread(str(a / trav.frames[3].image))
     assert img.shape == (48, 64, 3) and img.std() > 5  # a picture, not a blank
-    assert (a / "odometry.csv").read_text().startswith("index,dx,dy,dyaw\n")
-    assert run(*args, "--out", str(b)).returncode == 0
-    for rel in ["frames.csv", "meta.json", "odometry.csv"] + [f.image for f in trav.frames]:
+    assert not (a / "odometry.csv").exists()  # every split derives odometry from poses with its own noise model
+    assert topobench_process(*args, "--out", str(b)).returncode == 0  # another process: the same bytes
+    for rel in ["frames.csv", "meta.json"] + [f.image for f in trav.frames]:
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
     again = run(*args, "--out", str(a))
     assert again.returncode == 2 and "already exists" in again.stderr

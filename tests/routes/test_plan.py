@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from topobench_sim.routes import OdometryNoise, RouteSpec, noisy_odometry, plan_route
+from topobench_sim.routes import OdometryNoise, RouteSpec, noisy_step, plan_route
 from topobench_sim.world import GeodesicOracle, SceneRecipe, build_world
 
 
@@ -46,9 +46,9 @@ def test_noise_free_odometry_integrates_back_to_the_poses():
     rng = np.random.default_rng(0)
     yaw = np.cumsum(rng.normal(0, 0.2, 30))
     xy = np.cumsum(np.stack([np.cos(yaw), np.sin(yaw)], 1) * 0.5, axis=0)
-    steps = noisy_odometry(xy, yaw, OdometryNoise(0, 0, 0, 0), seed=0)
+    steps = [noisy_step(xy[i - 1], yaw[i - 1], xy[i], yaw[i], OdometryNoise(0, 0, 0, 0), (0, i)) for i in range(1, 30)]
     x, y, th = xy[0, 0], xy[0, 1], yaw[0]
-    for dx, dy, dth in steps[1:]:
+    for dx, dy, dth in steps:
         x, y, th = x + math.cos(th) * dx - math.sin(th) * dy, y + math.sin(th) * dx + math.cos(th) * dy, th + dth
     assert math.hypot(x - xy[-1, 0], y - xy[-1, 1]) < 1e-9
     assert abs(math.remainder(th - yaw[-1], 2 * math.pi)) < 1e-9
@@ -58,6 +58,9 @@ def test_odometry_noise_has_the_configured_spread():
     n = 4000
     xy = np.stack([np.arange(n) * 0.5, np.zeros(n)], 1)
     yaw = np.zeros(n)
-    steps = noisy_odometry(xy, yaw, OdometryNoise(trans=0.04, trans_floor=0.0, rot=0.0, rot_floor=0.01), seed=3)
-    assert abs(np.std(steps[1:, 0] - 0.5) - 0.02) < 0.002
-    assert abs(np.std(steps[1:, 2]) - 0.01) < 0.001
+    noise = OdometryNoise(trans=0.04, trans_floor=0.0, rot=0.0, rot_floor=0.01)
+    steps = np.array([noisy_step(xy[i - 1], yaw[i - 1], xy[i], yaw[i], noise, (3, i)) for i in range(1, n)])
+    assert abs(np.std(steps[:, 0] - 0.5) - 0.02) < 0.002
+    assert abs(np.std(steps[:, 2]) - 0.01) < 0.001
+    # The same step under the same seed is the same reading (every case that holds it sees it alike).
+    assert noisy_step(xy[0], 0.0, xy[1], 0.0, noise, (3, 1)) == tuple(steps[0])

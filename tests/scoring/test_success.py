@@ -8,25 +8,36 @@ from topobench_sim.records import Case, SeqRef
 from topobench_sim.scoring import prediction_success, route_to_gt, success_matrix
 
 
-def _case(cid: str, ctype: str, r2g: list[float], n_map: int) -> Case:
+def _case(cid: str, ctype: str, r2g: list[float], n_map: int, n_inter: int = 0) -> Case:
     gt_last = (0,) if r2g else ()
-    return Case(id=cid, env="e", type=ctype, variant="kidnapped", role="test",
-                map=SeqRef("m", tuple(range(n_map))), intermediate=SeqRef("t", ()), test=SeqRef("t", (0,)),
-                gt=(gt_last,), route_to_gt=tuple(r2g), s_plus=None, s_minus=None, ratio=None, distractor=None)
+    return Case(id=cid, env="e", type=ctype, variant="loop" if n_inter else "kidnapped", role="test",
+                map=SeqRef("m", tuple(range(n_map))), intermediate=SeqRef("t", tuple(range(n_inter))),
+                test=SeqRef("t", (n_inter,)), gt=(gt_last,), route_to_gt=tuple(r2g), s_plus=None, s_minus=None,
+                ratio=None, distractor=None)
 
 
 def test_revisit_succeeds_within_d_of_the_true_place():
-    r2g = [5.0, 2.9, 0.0, 3.0, 3.1]
-    assert prediction_success(2, r2g, 3.0)
-    assert prediction_success(1, r2g, 3.0)
-    assert prediction_success(3, r2g, 3.0)  # exactly d counts
-    assert not prediction_success(4, r2g, 3.0)
-    assert not prediction_success(-1, r2g, 3.0)  # abstaining on a revisit is a failure
+    c = _case("r", "P.O.", [5.0, 2.9, 0.0, 3.0, 3.1], 5)
+    assert prediction_success(2, c, 3.0)
+    assert prediction_success(1, c, 3.0)
+    assert prediction_success(3, c, 3.0)  # exactly d counts
+    assert not prediction_success(4, c, 3.0)
+    assert not prediction_success(-1, c, 3.0)  # abstaining on a revisit is a failure
 
 
-def test_novel_succeeds_only_by_abstaining():
-    assert prediction_success(-1, [], 3.0)
-    assert not prediction_success(0, [], 3.0)
+def test_novel_succeeds_by_abstaining():
+    c = _case("n", "A.O.", [], 3)
+    assert prediction_success(-1, c, 3.0)
+    assert not prediction_success(0, c, 3.0) and not prediction_success(2, c, 3.0)
+
+
+def test_novel_loop_case_may_answer_its_own_intermediate_path():
+    # Map indices 0..3 are mapping keyframes, 4..5 the robot's own intermediate keyframes: naming one
+    # of those is no aliasing error (DESIGN §3); naming a mapping keyframe is.
+    c = _case("n", "A.O.", [], 4, n_inter=2)
+    assert prediction_success(4, c, 3.0) and prediction_success(5, c, 3.0) and prediction_success(-1, c, 3.0)
+    assert not prediction_success(3, c, 3.0)
+    assert success_matrix(np.array([[-1, 0, 3, 4, 5]]), [c], 3.0).tolist() == [[True, False, False, True, True]]
 
 
 def test_map_that_passes_the_true_place_twice_accepts_either_pass():
@@ -36,8 +47,9 @@ def test_map_that_passes_the_true_place_twice_accepts_either_pass():
     route = np.abs(pos[:, None] - pos[None, :])
     r2g = route_to_gt(route, [2, 17])
     assert r2g[2] == 0 and r2g[17] == 0
-    assert prediction_success(17, r2g, 3.0) and prediction_success(2, r2g, 3.0)
-    assert not prediction_success(9, r2g, 3.0)  # 7 m from both passes
+    c = _case("twice", "P.O.", list(r2g), 20)
+    assert prediction_success(17, c, 3.0) and prediction_success(2, c, 3.0)
+    assert not prediction_success(9, c, 3.0)  # 7 m from both passes
 
 
 def test_route_to_gt_of_a_novel_case_is_empty():
@@ -51,14 +63,14 @@ def test_success_matrix_equals_elementwise_rule(data):
     cases, preds = [], []
     n_taus = data.draw(st.integers(1, 6))
     for i in range(n_cases):
-        n_map = data.draw(st.integers(1, 7))
+        n_map, n_inter = data.draw(st.integers(1, 7)), data.draw(st.integers(0, 3))
         novel = data.draw(st.booleans())
-        r2g = [] if novel else data.draw(st.lists(st.floats(0, 10), min_size=n_map, max_size=n_map))
-        cases.append(_case(f"c{i}", "A.O." if novel else "P.O.", r2g, n_map))
-        preds.append(data.draw(st.lists(st.integers(-1, n_map - 1), min_size=n_taus, max_size=n_taus)))
+        r2g = [] if novel else data.draw(st.lists(st.floats(0, 10), min_size=n_map + n_inter, max_size=n_map + n_inter))
+        cases.append(_case(f"c{i}", "A.O." if novel else "P.O.", r2g, n_map, n_inter))
+        preds.append(data.draw(st.lists(st.integers(-1, n_map + n_inter - 1), min_size=n_taus, max_size=n_taus)))
     pred = np.array(preds)
     got = success_matrix(pred, cases, 3.0)
-    want = [[prediction_success(p, c.route_to_gt, 3.0) for p in row] for c, row in zip(cases, preds)]
+    want = [[prediction_success(p, c, 3.0) for p in row] for c, row in zip(cases, preds)]
     assert got.tolist() == want
 
 

@@ -1,7 +1,5 @@
 """Rerun recordings, read back with rerun's own reader: entity paths and frames logged."""
 
-import subprocess
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -10,11 +8,9 @@ from rerun.chunk import RrdReader
 
 from topobench_sim.io.results import read_results
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 
 
-def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +18,7 @@ def run_dir(tmp_path_factory):
     from tests.conftest import EXAMPLE_SPLIT
 
     out = tmp_path_factory.mktemp("viz") / "run"
-    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,ratslam", "--out", str(out), "--quiet")
+    r = run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm,ratslam", "--out", str(out), "--quiet", "--model", "reference")
     assert r.returncode == 0, r.stderr
     return out
 
@@ -38,7 +34,7 @@ def rows_per_entity(path: Path) -> Counter:
 
 def test_a_case_recording_has_every_view_and_one_test_image_per_step(run_dir, tmp_path):
     out = tmp_path / "case.rrd"
-    r = run("inspect", str(run_dir), "--case", "revisit-44-loop", "--mapper", "gm", "--out", str(out))
+    r = run("inspect", str(run_dir), "--case", "revisit-47-loop", "--mapper", "gm", "--out", str(out))
     assert r.returncode == 0, r.stderr
     rows = rows_per_entity(out)
     for entity in ("/world/keyframes", "/world/test_path", "/graph", "/images/test", "/images/true",
@@ -66,7 +62,7 @@ def test_failures_recording_steps_through_every_failed_test_case(run_dir, tmp_pa
     ti = int(np.argmin(np.abs(z["taus"] - tau)))
     split = read_split(EXAMPLE_SPLIT)
     pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
-    want = sum(1 for c in split.cases if c.role == "test" and not prediction_success(pred[c.id], c.route_to_gt, 3.0))
+    want = sum(1 for c in split.cases if c.role == "test" and not prediction_success(pred[c.id], c, 3.0))
     assert n == want > 0
     rows = rows_per_entity(out)
     assert rows["/images/test"] == 10 * n and rows["/case"] == n
@@ -75,7 +71,7 @@ def test_failures_recording_steps_through_every_failed_test_case(run_dir, tmp_pa
 def test_inspect_errors_are_one_line(run_dir, tmp_path):
     r = run("inspect", str(run_dir), "--case", "no-such-case", "--out", str(tmp_path / "x.rrd"))
     assert r.returncode == 2 and "no such case" in r.stderr and len(r.stderr.strip().splitlines()) == 1
-    r = run("inspect", str(run_dir), "--case", "revisit-44-loop", "--mapper", "fabmap", "--out", str(tmp_path / "x.rrd"))
+    r = run("inspect", str(run_dir), "--case", "revisit-47-loop", "--mapper", "fabmap", "--out", str(tmp_path / "x.rrd"))
     assert r.returncode == 2 and "not in this run" in r.stderr
 
 
@@ -84,7 +80,7 @@ def test_recordings_of_the_same_run_log_the_same_data(run_dir, tmp_path):
     from topobench_sim.viz.inspect import recording_digest
 
     paths = []
-    for k, case in enumerate(["revisit-44-loop", "revisit-44-loop", "revisit-14-loop"]):
+    for k, case in enumerate(["revisit-47-loop", "revisit-47-loop", "revisit-14-loop"]):
         paths.append(tmp_path / f"c{k}.rrd")
         r = run("inspect", str(run_dir), "--case", case, "--mapper", "gm", "--out", str(paths[-1]))
         assert r.returncode == 0, r.stderr

@@ -1,22 +1,17 @@
 """`topobench report`: runs side by side in one table, one set of curves, an HTML page."""
 
-import subprocess
-import sys
-from pathlib import Path
-
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 
 
-def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=600)
+
+from tests.conftest import topobench as run  # noqa: E402  (in-process: the CLI without process start-up)
 
 
 def test_report_merges_two_runs(tmp_path):
     from tests.conftest import EXAMPLE_SPLIT
 
     a, b = tmp_path / "run-a", tmp_path / "run-b"
-    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm", "--out", str(a), "--quiet").returncode == 0
-    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "sm-med,pbu", "--out", str(b), "--quiet").returncode == 0
+    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "gm", "--out", str(a), "--quiet", "--model", "reference").returncode == 0
+    assert run("evaluate", str(EXAMPLE_SPLIT), "--mappers", "sm-med,pbu", "--out", str(b), "--quiet", "--model", "reference").returncode == 0
     out = tmp_path / "report"
     r = run("report", str(a), str(b), "--out", str(out))
     assert r.returncode == 0, r.stderr

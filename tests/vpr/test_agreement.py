@@ -1,7 +1,5 @@
 """Model agreement: correlations of similarity scores, via the CLI on real files."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -9,6 +7,8 @@ import numpy as np
 
 from topobench_sim.vpr import get_model
 from topobench_sim.vpr.agreement import agreement
+
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
 
 
 def _pairs(folder: Path, n: int = 12) -> Path:
@@ -41,9 +41,8 @@ def test_models_agree_on_a_graded_set_of_pairs(tmp_path):
 def test_cli_writes_table_scores_and_plot(tmp_path):
     pairs_csv = _pairs(tmp_path)
     out = tmp_path / "agree"
-    r = subprocess.run([str(Path(sys.executable).parent / "topobench"), "vpr", "agreement", str(pairs_csv),
-                        "--models", "seqslam,ratslam", "--out", str(out), "--quiet"],
-                       capture_output=True, text=True, timeout=120)
+    r = run("vpr", "agreement", str(pairs_csv),
+                        "--models", "seqslam,ratslam", "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     assert "mean pairwise correlation" in r.stdout
     assert sorted(p.name for p in out.iterdir()) == ["agreement.md", "agreement.png", "scores.csv"]
@@ -53,14 +52,13 @@ def test_cli_writes_table_scores_and_plot(tmp_path):
 
 def test_cli_bad_pairs_file(tmp_path):
     (tmp_path / "p.csv").write_text("a,b\nx.png,y.png\n")
-    r = subprocess.run([str(Path(sys.executable).parent / "topobench"), "vpr", "agreement", str(tmp_path / "p.csv"),
-                        "--models", "seqslam"], capture_output=True, text=True, timeout=60)
+    r = run("vpr", "agreement", str(tmp_path / "p.csv"),
+                        "--models", "seqslam")
     assert r.returncode == 2 and "header must be image_a,image_b" in r.stderr
 
 
 def test_export_without_torch_fails_clearly():
-    r = subprocess.run([str(Path(sys.executable).parent / "topobench"), "vpr", "export", "megaloc", "--out", "/tmp/x"],
-                       capture_output=True, text=True, timeout=60)
+    r = run("vpr", "export", "megaloc", "--out", "/tmp/x")
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [r.stderr.strip()]
     assert "torch" in r.stderr

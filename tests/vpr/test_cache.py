@@ -28,17 +28,17 @@ def test_rows_are_cached_and_only_changed_images_recomputed(example_split, tmp_p
     shutil.copytree(example_split, split)
     model = CountingModel()
     first = embed_path(model, split, progress=False)
-    assert model.seen == 150 and {k: v.shape[0] for k, v in first.items()} == {
-        "corridor-map": 60, "corridor-revisit": 60, "corridor-side": 30}
+    assert model.seen == 168 and {k: v.shape[0] for k, v in first.items()} == {
+        "corridor-map": 60, "corridor-revisit": 60, "corridor-side": 48}
     again = embed_path(model, split, progress=False)
-    assert model.seen == 150
+    assert model.seen == 168
     for k in first:
         np.testing.assert_array_equal(first[k], again[k])
     # Change one image: exactly that row is recomputed.
     img_path = split / "traversals" / "corridor-map" / "images" / "000005.png"
     cv2.imwrite(str(img_path), np.full((24, 32, 3), 90, np.uint8))
     changed = embed_traversal(model, split / "traversals" / "corridor-map", progress=False)
-    assert model.seen == 151
+    assert model.seen == 169
     assert not np.allclose(changed[5], first["corridor-map"][5])
     np.testing.assert_array_equal(np.delete(changed, 5, 0), np.delete(first["corridor-map"], 5, 0))
     desc, hashes = read_descriptors(split, model.id, "corridor-map")

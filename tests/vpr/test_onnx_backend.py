@@ -1,8 +1,6 @@
 """The generic ONNX backend on a tiny graph the test builds itself, and its one-line errors."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +11,8 @@ from onnx import TensorProto, helper, numpy_helper
 from topobench_sim.errors import InputError
 from topobench_sim.vpr import get_model
 from topobench_sim.vpr.onnx_model import OnnxModel
+
+from tests.conftest import topobench as run  # in-process: the CLI without process start-up
 
 W = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, -1.0, 0.5]], np.float32)
 
@@ -92,8 +92,7 @@ def test_cli_reports_a_corrupt_model_in_one_line(tmp_path):
     path.write_bytes(b"not an onnx graph")
     trav = tmp_path / "t"
     (trav / "images").mkdir(parents=True)
-    out = subprocess.run([str(Path(sys.executable).parent / "topobench"), "embed", str(trav), "--model", str(path)],
-                         capture_output=True, text=True, timeout=60)
+    out = run("embed", str(trav), "--model", str(path))
     assert out.returncode == 2
     assert len(out.stderr.strip().splitlines()) == 1
 

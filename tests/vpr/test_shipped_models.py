@@ -9,10 +9,11 @@ import pytest
 
 from topobench_sim.errors import InputError
 from topobench_sim.vpr import get_model
-from topobench_sim.vpr.registry import package_file
+from topobench_sim.vpr.files import package_file
 
-SHIPPED = ["effnet-lite0-gem", "dinov2s-cls", "dinov2s-gem", "seqslam", "ratslam"]
-LEARNED = ["effnet-lite0-gem", "dinov2s-cls", "dinov2s-gem"]
+EFFNETS = ["effnet-lite0-gem", "effnet-lite1-gem", "effnet-lite2-gem"]
+SHIPPED = [*EFFNETS, "dinov2s-cls", "dinov2s-gem", "seqslam", "ratslam"]
+LEARNED = [*EFFNETS, "dinov2s-cls", "dinov2s-gem"]
 WHEELS = Path(__file__).resolve().parents[2] / ".venv" / "testdata"
 
 
@@ -58,6 +59,22 @@ def test_real_tokyo_pair_beats_unrelated_views(models, name):
 
 def test_default_model_id_names_its_weights(models):
     assert models["effnet-lite0-gem"].id == "effnet-lite0-gem-57934424"
+    assert models["effnet-lite1-gem"].id == "effnet-lite1-gem-77cc7160"
+    assert models["effnet-lite2-gem"].id == "effnet-lite2-gem-9656183e"
+
+
+def test_block_tables_read_from_the_checkpoints():
+    # Lite0's table is the published one (it was hard-coded before); Lite1 and Lite2 repeat the
+    # middle stages more (2, 3, 3, 4, 4 blocks) but keep one block in the first and last stage.
+    from topobench_sim.vpr.effnet_lite import block_table, weights_path
+    from topobench_sim.vpr.torch_pickle import load_legacy_state_dict
+
+    lite0 = ((1, 1), (6, 2), (6, 1), (6, 2), (6, 1), (6, 2), (6, 1), (6, 1), (6, 1), (6, 1), (6, 1),
+             (6, 2), (6, 1), (6, 1), (6, 1), (6, 1))
+    assert block_table(load_legacy_state_dict(weights_path("lite0"))) == lite0
+    deeper = ((1, 1), (6, 2), (6, 1), (6, 1), (6, 2), (6, 1), (6, 1), (6, 2), *[(6, 1)] * 7, (6, 2), *[(6, 1)] * 5)
+    for variant in ("lite1", "lite2"):
+        assert block_table(load_legacy_state_dict(weights_path(variant))) == deeper
 
 
 def test_missing_weights_package_is_one_clear_line():
@@ -66,21 +83,23 @@ def test_missing_weights_package_is_one_clear_line():
     assert "package is not installed" in str(err.value) and "pip install" in str(err.value)
 
 
-def test_effnet_weights_classify_the_tokyo_street(tmp_path):
+@pytest.mark.parametrize("variant", ["lite0", "lite1", "lite2"])
+def test_effnet_weights_classify_the_tokyo_street(tmp_path, variant):
     # The ported ImageNet classifier must see a street: traffic light, street sign, cab,
-    # parking meter, streetcar among its top five (a wrong fold or padding scrambles these).
+    # parking meter, streetcar, pay-phone among its top five (a wrong fold, padding or block
+    # table scrambles these).
     import onnxruntime as ort
 
     from topobench_sim.vpr.effnet_lite import build_onnx, weights_path
 
-    build_onnx(weights_path(), tmp_path / "logits.onnx", head="logits")
+    build_onnx(weights_path(variant), tmp_path / "logits.onnx", head="logits")
     sess = ort.InferenceSession(str(tmp_path / "logits.onnx"), providers=["CPUExecutionProvider"])
-    street = {920, 919, 468, 704, 829}
+    street = {920, 919, 468, 704, 829, 707}
     for img in tokyo_pair():
         x = cv2.resize(img, (320, 240), interpolation=cv2.INTER_AREA).astype(np.float32)
         x = ((x - 127.0) / 128.0).transpose(2, 0, 1)[None]
         top5 = set(np.argsort(-sess.run(None, {"image": x})[0][0])[:5].tolist())
-        assert top5 & street, top5
+        assert len(top5 & street) >= 2, top5
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
@@ -166,3 +166,28 @@ def default_intrinsics(width: int, height: int, fov_deg: float = 69.0) -> Intrin
     """Pinhole intrinsics from a field of view, for datasets whose calibration is not read."""
     fx = (width / 2) / math.tan(math.radians(fov_deg) / 2)
     return Intrinsics(width, height, fx, fx, width / 2, height / 2)
+
+
+@dataclass(frozen=True)
+class Option:
+    """A keyword argument of an importer that the command line may set (`--name-with-dashes`)."""
+
+    name: str
+    help: str
+    type: Callable[[str], Any] = str
+    choices: tuple[str, ...] | None = None
+
+    @property
+    def flag(self) -> str:
+        """The command-line flag."""
+        return "--" + self.name.replace("_", "-")
+
+
+@dataclass(frozen=True)
+class Format:
+    """One dataset layout: its name, importer and the options it takes besides root, out, force, stride_m."""
+
+    name: str
+    importer: Callable
+    summary: str
+    options: tuple[Option, ...] = ()

@@ -11,8 +11,8 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (ImportReport, PoseTrack, associate, check_track, default_intrinsics,
-                                         image_size, write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
+                                         default_intrinsics, image_size, write_imported, yaw_from_travel)
 from topobench_sim.adapters.interchange import _check_images, _images_list, _rows, read_tum
 from topobench_sim.errors import InputError
 
@@ -176,3 +176,14 @@ def import_rover(root: Path, out: Path, *, camera: str | None = None, force: boo
     return write_imported(out, root.name, root.parent.name or "rover", root.name, f"ROVER {root.name}",
                           "see dataset (ROVER)", t[keep], files, xyz, yaw, default_intrinsics(w, h, 69.0), force=force,
                           stride_m=stride_m, report=report)
+
+
+FORMATS = (
+    Format("robotcar", import_robotcar, "Oxford RobotCar: <date>/stereo/<camera>/, stereo.timestamps, gps/rtk.csv or gps/ins.csv",
+           (Option("camera", "RobotCar camera (default centre)"),)),
+    Format("rawseeds", import_rawseeds, "Rawseeds: <session>/FRONTAL/ and <Session>-GT-extended.csv (or -GROUNDTRUTH.csv)",
+           (Option("camera", "Rawseeds camera (default FRONTAL)"),)),
+    Format("rellis3d", import_rellis3d, "RELLIS-3D sequence: pylon_camera_node/ and poses.txt"),
+    Format("rover", import_rover, "ROVER recording: pi_cam/ or d435i/ images and groundtruth/groundtruth.csv",
+           (Option("camera", "ROVER camera folder (default: the first)"),)),
+)

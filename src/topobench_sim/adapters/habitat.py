@@ -18,7 +18,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from topobench_sim.adapters.core import ImportReport, default_intrinsics, write_imported  # noqa: E402
+from topobench_sim.adapters.core import Format, ImportReport, Option, default_intrinsics, write_imported  # noqa: E402
 from topobench_sim.adapters.interchange import _rows  # noqa: E402
 from topobench_sim.errors import InputError  # noqa: E402
 
@@ -86,3 +86,11 @@ def _render_pyrender(scene: Path, xyz: np.ndarray, yaw: np.ndarray, intr) -> Ite
         pr.set_pose(cam, pose)
         pr.set_pose(light, pose)
         yield ctx.render(pr)[0]
+
+
+FORMATS = (
+    Format("habitat", import_habitat, "a habitat .glb scene and a TUM trajectory rendered through it",
+           (Option("poses", "TUM trajectory in habitat's frame (default <scene>.traj.txt)", Path),
+            Option("renderer", "render with our pyrender path or with habitat-sim itself (where installed)", str,
+                   ("pyrender", "habitat")))),
+)

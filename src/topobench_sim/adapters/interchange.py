@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (ImportReport, PoseTrack, associate, check_track, default_intrinsics,
-                                         image_size, write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
+                                         default_intrinsics, image_size, write_imported, yaw_from_travel)
 from topobench_sim.errors import InputError
 
 
@@ -178,3 +178,16 @@ def import_folder(root: Path, out: Path, *, poses: Path | None = None, pose_form
     report = report or ImportReport(found=f"folder of images + {pose_format} poses {pose_path.name}")
     return _finish(out, root.name, root.name, "unknown", f"folder {root}", "see dataset",
                    np.array([float(p.stem) for p in files]), files, track, force, stride_m, report)
+
+
+FORMATS = (
+    Format("openloris", import_openloris, "OpenLORIS-Scene sequence folder: color.txt, color/, groundtruth.txt"),
+    Format("tum", import_tum, "TUM RGB-D: rgb.txt, groundtruth.txt"),
+    Format("kitti", import_kitti, "KITTI odometry: poses/XX.txt, sequences/XX/{times.txt,image_0/}",
+           (Option("sequence", "KITTI sequence (default 00)"), Option("camera", "KITTI camera folder (default image_0)"))),
+    Format("euroc", import_euroc, "EuRoC/ASL: mav0/cam0/data.csv, mav0/state_groundtruth_estimate0/data.csv",
+           (Option("camera", "EuRoC camera (default cam0)"),)),
+    Format("folder", import_folder, "images named <seconds>.png and a TUM (or EuRoC) pose file",
+           (Option("poses", "pose file (default poses.txt beside the images)", Path),
+            Option("pose_format", "pose file format (default tum)", str, ("tum", "euroc")))),
+)

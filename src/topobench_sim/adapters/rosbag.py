@@ -10,8 +10,8 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (ImportReport, PoseTrack, associate, check_track, default_intrinsics,
-                                         write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
+                                         default_intrinsics, write_imported, yaw_from_travel)
 from topobench_sim.errors import InputError
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
@@ -58,7 +58,45 @@ def _decode(msg, msgtype: str) -> np.ndarray:
     raise ValueError(f"unsupported image encoding {msg.encoding!r}")
 
 
-def import_rosbag(path: Path, out: Path, *, camera: str | None = None, pose_topic: str | None = None,
+def _topics(reader, path: Path, image_topic: str | None, pose_topic: str | None):
+    """The image and pose connections: the named topics, else the first of a known message type."""
+    cons = reader.connections
+    img_con = [c for c in cons if (c.topic == image_topic if image_topic else c.msgtype in IMAGE_TYPES)]
+    pose_con = [c for c in cons if (c.topic == pose_topic if pose_topic else c.msgtype in POSE_TYPES)]
+    topics = ", ".join(sorted({f"{c.topic} ({c.msgtype})" for c in cons}))
+    if not img_con:
+        raise InputError(path, f"no image topic{' ' + image_topic if image_topic else ''}", f"topics: {topics}")
+    if not pose_con:
+        raise InputError(path, f"no pose topic{' ' + pose_topic if pose_topic else ''}", f"topics: {topics}")
+    return img_con[0], pose_con[0]
+
+
+def _messages(reader, img_con, pose_con, tmp: Path, path: Path):
+    """Images (written as PNGs under `tmp`) and poses of the two topics, with their time stamps."""
+    img_t, files, pose_t, xyz, quat = [], [], [], [], []
+    for con, t_ns, raw in reader.messages(connections=[img_con, pose_con]):
+        msg = reader.deserialize(raw, con.msgtype)
+        if con is img_con or con.id == img_con.id:
+            try:
+                img = _decode(msg, con.msgtype)
+            except ValueError as exc:
+                raise InputError(path, f"topic {con.topic}: {exc}") from None
+            f = tmp / f"{len(files):06d}.png"
+            cv2.imwrite(str(f), img)
+            img_t.append(_stamp(msg, t_ns))
+            files.append(f)
+        else:
+            got = _pose(msg)
+            if got is None:
+                continue
+            stamp, p, q = got
+            pose_t.append(stamp if stamp is not None else _stamp(msg, t_ns))
+            xyz.append(p)
+            quat.append(q)
+    return np.array(img_t), files, pose_t, xyz, quat
+
+
+def import_rosbag(path: Path, out: Path, *, image_topic: str | None = None, pose_topic: str | None = None,
                   force: bool = False, stride_m: float | None = None, report: ImportReport | None = None, **_):
     """Import one bag (a ROS 1 `.bag` file or a ROS 2 bag folder)."""
     from rosbags.highlevel import AnyReader
@@ -74,36 +112,9 @@ def import_rosbag(path: Path, out: Path, *, camera: str | None = None, pose_topi
         raise InputError(path, f"not a readable bag: {str(exc).splitlines()[0][:160]}") from None
     with tempfile.TemporaryDirectory() as tmp:
         try:
-            cons = reader.connections
-            img_con = [c for c in cons if (c.topic == camera if camera else c.msgtype in IMAGE_TYPES)]
-            pose_con = [c for c in cons if (c.topic == pose_topic if pose_topic else c.msgtype in POSE_TYPES)]
-            if not img_con:
-                raise InputError(path, f"no image topic{' ' + camera if camera else ''}",
-                                 f"topics: {', '.join(sorted({c.topic for c in cons}))}")
-            if not pose_con:
-                raise InputError(path, f"no pose topic{' ' + pose_topic if pose_topic else ''}",
-                                 f"topics: {', '.join(sorted({c.topic for c in cons}))}")
-            report.found = f"{'ROS 2' if path.is_dir() else 'ROS 1'} bag: images {img_con[0].topic}, poses {pose_con[0].topic}"
-            img_t, files, pose_t, xyz, quat = [], [], [], [], []
-            for con, t_ns, raw in reader.messages(connections=[img_con[0], pose_con[0]]):
-                msg = reader.deserialize(raw, con.msgtype)
-                if con is img_con[0] or con.id == img_con[0].id:
-                    try:
-                        img = _decode(msg, con.msgtype)
-                    except ValueError as exc:
-                        raise InputError(path, f"topic {con.topic}: {exc}") from None
-                    f = Path(tmp) / f"{len(files):06d}.png"
-                    cv2.imwrite(str(f), img)
-                    img_t.append(_stamp(msg, t_ns))
-                    files.append(f)
-                else:
-                    got = _pose(msg)
-                    if got is None:
-                        continue
-                    stamp, p, q = got
-                    pose_t.append(stamp if stamp is not None else _stamp(msg, t_ns))
-                    xyz.append(p)
-                    quat.append(q)
+            img_con, pose_con = _topics(reader, path, image_topic, pose_topic)
+            report.found = f"{'ROS 2' if path.is_dir() else 'ROS 1'} bag: images {img_con.topic}, poses {pose_con.topic}"
+            it, files, pose_t, xyz, quat = _messages(reader, img_con, pose_con, Path(tmp), path)
         finally:
             reader.close()
         order = np.argsort(pose_t, kind="stable")
@@ -111,9 +122,8 @@ def import_rosbag(path: Path, out: Path, *, camera: str | None = None, pose_topi
         check_track(pt, pxyz, path, pq)
         has_rot = np.linalg.norm(pq, axis=1).min() > 0.5
         track = PoseTrack(pt, pxyz, Rotation.from_quat(pq) if has_rot else None)
-        it = np.array(img_t)
         if np.any(np.diff(it) < 0):
-            raise InputError(path, f"topic {img_con[0].topic}: image time stamps out of order")
+            raise InputError(path, f"topic {img_con.topic}: image time stamps out of order")
         keep, kxyz, yaw = associate(it, track, report=report)
         kept = [f for f, k in zip(files, keep) if k]
         if np.isnan(yaw).all():
@@ -121,3 +131,10 @@ def import_rosbag(path: Path, out: Path, *, camera: str | None = None, pose_topi
         h, w = cv2.imread(str(kept[0])).shape[:2] if kept else (0, 0)
         return write_imported(out, path.stem, path.stem, "unknown", f"bag {path.name}", "see dataset", it[keep], kept,
                               kxyz, yaw, default_intrinsics(w, h), force=force, stride_m=stride_m, report=report)
+
+
+FORMATS = (
+    Format("rosbag", import_rosbag, "any ROS 1 .bag or ROS 2 bag folder (images and poses by topic)",
+           (Option("image_topic", "image topic (default: the first of a known image type)"),
+            Option("pose_topic", "pose topic (default: the first of a known pose type)"))),
+)

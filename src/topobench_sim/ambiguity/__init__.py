@@ -1,6 +1,6 @@
-"""Measuring ambiguity (DESIGN §3): sequence similarity, true and distractor scores, case types."""
+"""Measuring ambiguity (DESIGN §3): the window kernel, sequence similarity, mining windows, roles."""
 
-from topobench_sim.ambiguity.classify import CaseMeasure, classify_case, sequence_similarity
-from topobench_sim.ambiguity.roles import assign_roles
+from topobench_sim.ambiguity.classify import CaseMeasure, sequence_similarity
+from topobench_sim.ambiguity.window import Poses, Verdict, ground_truth, judge_window
 
-__all__ = ["CaseMeasure", "assign_roles", "classify_case", "sequence_similarity"]
+__all__ = ["CaseMeasure", "Poses", "Verdict", "ground_truth", "judge_window", "sequence_similarity"]

@@ -1,4 +1,4 @@
-"""Type a case from its similarity matrix, ground truth and route distances (DESIGN §3)."""
+"""Measured ambiguity of a window (DESIGN §3): sequence similarity, true and distractor scores, the ratio."""
 
 from __future__ import annotations
 
@@ -8,30 +8,35 @@ from typing import Sequence
 import numpy as np
 
 
-def sequence_similarity(sim: np.ndarray, la: int = 2) -> np.ndarray:
-    """Sim_j for every map index j: the mean of sim(t_{L−k}, m_{j−k}) over k < L_a.
+def sequence_similarity(sim: np.ndarray, la: int = 2, n_mapping: int | None = None) -> np.ndarray:
+    """Sim_j for every map index j: the mean of sim(t_{L−k}, m_{j−k}) over k < L_a; NaN where the window is not full.
 
-    Near the map start (j < L_a − 1), and for test sequences shorter than L_a, the mean runs
-    over the pairs that exist, so every map index has a score.
+    Only full windows count: the L_a map keyframes j−L_a+1…j must exist and lie in one segment — all
+    mapping keyframes (j < n_mapping) or all intermediate ones (j ≥ n_mapping) — and the test sequence
+    must have at least L_a keyframes. `n_mapping` defaults to every column being a mapping keyframe.
     """
     sim = np.asarray(sim, dtype=float)
     n_test, n_map = sim.shape
-    depth = min(la, n_test)
+    out = np.full(n_map, np.nan)
+    if n_test < la or la < 1:
+        return out
     total = np.zeros(n_map)
-    count = np.zeros(n_map)
-    for k in range(depth):
-        row = sim[n_test - 1 - k]
-        total[k:] += row[: n_map - k]
-        count[k:] += 1
-    return total / count
+    for k in range(la):
+        total[k:] += sim[n_test - 1 - k, : n_map - k]
+    j = np.arange(n_map)
+    n_mapping = n_map if n_mapping is None else int(n_mapping)
+    start = np.where(j < n_mapping, 0, n_mapping)
+    full = j - (la - 1) >= start
+    out[full] = total[full] / la
+    return out
 
 
 @dataclass(frozen=True)
 class CaseMeasure:
-    """The measured ambiguity of one case.
+    """The measured ambiguity of one window.
 
-    `type` is None for a novel sequence whose best score is below τ_a (not a benchmark case).
-    `s_minus`, `ratio` and `distractor` are None for a revisit with no map index outside the
+    `type` is None for a novel window whose best score is below τ_a (not a benchmark case).
+    `s_minus`, `ratio` and `distractor` are None for a revisit with no full window outside the
     halo; `ratio` is also None when S⁺ ≤ 0 (then the case counts as A+P).
     """
 
@@ -42,35 +47,39 @@ class CaseMeasure:
     distractor: int | None
 
 
-def classify_case(sim: np.ndarray, gt_sets: Sequence[Sequence[int]], route: np.ndarray | None, *,
-                  alpha: float = 0.9, tau_a: float = 0.35, la: int = 2, halo: float = 3.0,
-                  route_to_gt: np.ndarray | None = None) -> CaseMeasure:
-    """Measure S⁺, S⁻ and r = S⁻/S⁺ of a case and type it A+P, P.O., A.O. (or None).
+def _best(seq: np.ndarray, allowed: np.ndarray) -> int | None:
+    """Index of the highest full-window score among `allowed` (ties: lowest index), or None."""
+    cand = np.where(allowed & ~np.isnan(seq), seq, -np.inf)
+    if not np.isfinite(cand).any():
+        return None
+    return int(np.argmax(cand))
 
-    `sim` is the L×N similarity of test to map keyframes, `gt_sets` one collection of map
-    indices per test keyframe (empty: novel place), `route` the N×N route distances between
-    map keyframes. The distractor is the best map index farther than `halo` from every
-    ground-truth member (any index for a novel case). Instead of `route`, a case's stored
-    `route_to_gt` (distance of each map index to the nearest ground-truth member) gives the
-    same answer: that is how anyone re-derives a stored case's type.
-    """
-    sim = np.asarray(sim, dtype=float)
-    if sim.ndim != 2 or len(gt_sets) != sim.shape[0]:
-        raise ValueError(f"sim has shape {sim.shape} but there are {len(gt_sets)} ground-truth sets")
-    seq = sequence_similarity(sim, la)
-    members = sorted(set(int(j) for j in gt_sets[-1]))
-    if not members:
-        j = int(np.argmax(seq))
-        s_minus = float(seq[j])
-        return CaseMeasure("A.O." if s_minus >= tau_a else None, None, s_minus, None, j)
-    s_plus = float(np.max(seq[members]))
-    if route_to_gt is None:
-        route_to_gt = np.min(np.asarray(route, dtype=float)[:, members], axis=1)
-    outside = np.asarray(route_to_gt, dtype=float) > halo
-    if not outside.any():
+
+def measure_novel(sim: np.ndarray, n_mapping: int, *, tau_a: float, la: int) -> CaseMeasure | None:
+    """S⁻ of a novel window: the best full-window score over the mapping keyframes (the robot's own
+    intermediate path is no distractor); A.O. when S⁻ ≥ τ_a. None when no full window exists."""
+    seq = sequence_similarity(sim, la, n_mapping)
+    j = _best(seq, np.arange(len(seq)) < n_mapping)
+    if j is None:
+        return None
+    s_minus = float(seq[j])
+    return CaseMeasure("A.O." if s_minus >= tau_a else None, None, s_minus, None, j)
+
+
+def measure_revisit(sim: np.ndarray, members: Sequence[int], route_to_gt: np.ndarray, n_mapping: int, *,
+                    alpha: float, la: int, halo: float) -> CaseMeasure | None:
+    """S⁺ over the last test keyframe's ground truth, S⁻ over map indices farther than the halo from
+    every member, r = S⁻/S⁺, and the type (A+P when r ≥ α). None when no member has a full window."""
+    seq = sequence_similarity(sim, la, n_mapping)
+    inside = np.zeros(len(seq), bool)
+    inside[list(members)] = True
+    jp = _best(seq, inside)
+    if jp is None:
+        return None
+    s_plus = float(seq[jp])
+    j = _best(seq, np.asarray(route_to_gt, dtype=float) > halo)
+    if j is None:
         return CaseMeasure("P.O.", s_plus, None, None, None)
-    cand = np.where(outside, seq, -np.inf)
-    j = int(np.argmax(cand))
     s_minus = float(seq[j])
     if s_plus <= 0:
         return CaseMeasure("A+P", s_plus, s_minus, None, j)

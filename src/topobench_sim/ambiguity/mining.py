@@ -1,29 +1,21 @@
-"""Turning traversals into cases (DESIGN §3): ground truth from poses, keyframing by similarity,
-overlap, and A.O. cases made by deleting the overlap and a halo from the map. Pure: arrays in, records out."""
+"""Candidate windows of a test traversal against a map (DESIGN §3), for generation and mining alike:
+keyframing by similarity, route distances for real data, every window of L test keyframes in each
+variant judged by the window kernel, and A.O. windows derived from revisits by deleting the
+overlap. Pure: arrays in, records out."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from topobench_sim.ambiguity.classify import CaseMeasure, classify_case
+from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, Verdict, judge_window
+from topobench_sim.records import VARIANTS, MeasureParams
+
+KEYFRAME_SIM = 0.8
 
 
-def ground_truth(test_xy: np.ndarray, test_yaw: np.ndarray, map_xy: np.ndarray, map_yaw: np.ndarray,
-                 radius: float = 1.5, heading_deg: float = 90.0, sim: np.ndarray | None = None,
-                 t2: float | None = None) -> list[tuple[int, ...]]:
-    """Per test keyframe, the map keyframes within `radius` metres and `heading_deg` of heading
-    (and, for mining real data, with similarity ≥ t2: the place must also be visibly shared)."""
-    d = np.linalg.norm(np.asarray(test_xy)[:, None, :2] - np.asarray(map_xy)[None, :, :2], axis=2)
-    dh = np.abs(np.angle(np.exp(1j * (np.asarray(test_yaw)[:, None] - np.asarray(map_yaw)[None, :]))))
-    ok = (d <= radius) & (dh <= np.radians(heading_deg) + 1e-12)
-    if sim is not None and t2 is not None:
-        ok &= np.asarray(sim) >= t2
-    return [tuple(int(j) for j in np.flatnonzero(row)) for row in ok]
-
-
-def keyframes_by_similarity(desc: np.ndarray, threshold: float = 0.8) -> np.ndarray:
+def keyframes_by_similarity(desc: np.ndarray, threshold: float = KEYFRAME_SIM) -> np.ndarray:
     """Rows kept as keyframes: the first, then each whose similarity to the last kept one is ≤ threshold."""
     desc = np.asarray(desc)
     if len(desc) == 0:
@@ -35,27 +27,6 @@ def keyframes_by_similarity(desc: np.ndarray, threshold: float = 0.8) -> np.ndar
     return np.array(kept, dtype=np.int64)
 
 
-@dataclass(frozen=True)
-class Candidate:
-    """A measured test window: the rows it uses and what classify_case found."""
-
-    map_rows: tuple[int, ...]
-    intermediate_rows: tuple[int, ...]
-    test_rows: tuple[int, ...]
-    gt: tuple[tuple[int, ...], ...]
-    route_to_gt: tuple[float, ...]
-    measure: CaseMeasure
-
-
-def measure_window(sim_prior: np.ndarray, gt: list[tuple[int, ...]], route: np.ndarray, map_rows, inter_rows,
-                   test_rows, *, alpha: float, tau_a: float, la: int, halo: float) -> Candidate:
-    """Classify one window given its L×(N+I) similarity, ground truth and (N+I)² route distances."""
-    m = classify_case(sim_prior, gt, route, alpha=alpha, tau_a=tau_a, la=la, halo=halo)
-    r2g = np.min(route[:, list(gt[-1])], axis=1) if gt[-1] else np.zeros(0)
-    return Candidate(tuple(int(i) for i in map_rows), tuple(int(i) for i in inter_rows), tuple(int(i) for i in test_rows),
-                     tuple(gt), tuple(float(x) for x in r2g), m)
-
-
 def travel_route(s: np.ndarray, xy: np.ndarray, segment: np.ndarray) -> np.ndarray:
     """Route distance for real data: |Δs| between keyframes of one traversal (the paper's rule), the
     straight-line distance (a lower bound) between keyframes of different traversals (`segment` ids)."""
@@ -65,10 +36,104 @@ def travel_route(s: np.ndarray, xy: np.ndarray, segment: np.ndarray) -> np.ndarr
     return np.where(segment[:, None] == segment[None, :], along, across)
 
 
-def delete_overlap(map_rows: np.ndarray, gt: list[tuple[int, ...]], route: np.ndarray, halo: float) -> np.ndarray:
-    """Map indices that survive deleting every ground-truth member of the window and all within `halo` of one."""
-    members = sorted({j for g in gt for j in g})
-    if not members:
-        return np.arange(len(map_rows))
-    near = np.min(np.asarray(route)[:, members], axis=1) <= halo
-    return np.flatnonzero(~near)
+@dataclass(frozen=True)
+class Track:
+    """The keyframes of one traversal: their frame rows, poses, travelled distance and typing descriptors."""
+
+    name: str
+    rows: np.ndarray
+    poses: Poses
+    s: np.ndarray
+    desc: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+
+@dataclass(frozen=True)
+class WindowPlan:
+    """Which windows to cut: every `stride` keyframes, in these variants, with up to `intermediate`
+    keyframes before the test sequence in the loop variant."""
+
+    stride: int = 2
+    intermediate: int = 20
+    variants: tuple[str, ...] = VARIANTS
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One judged window: keyframe indices into the map and test tracks, the frame rows they are,
+    and the kernel's verdict. `derived`: an A.O. window made from a revisit by deleting the overlap."""
+
+    map: str
+    test: str
+    variant: str
+    end: int                             # index of the last test keyframe in the test track
+    map_keys: tuple[int, ...]
+    inter_keys: tuple[int, ...]
+    test_keys: tuple[int, ...]
+    map_rows: tuple[int, ...]
+    intermediate_rows: tuple[int, ...]
+    test_rows: tuple[int, ...]
+    verdict: Verdict
+    derived: bool = False
+
+    @property
+    def type(self) -> str | None:
+        """The case type, or None when the window is not a case."""
+        return self.verdict.type
+
+    @property
+    def case_id(self) -> str:
+        """`<test traversal>-<last test row>-<variant>`, with `-ao` for a derived A.O. window."""
+        return f"{self.test}-{self.test_rows[-1]:05d}-{self.variant}{'-ao' if self.derived else ''}"
+
+
+def _tuple(a) -> tuple[int, ...]:
+    return tuple(int(x) for x in a)
+
+
+def measure_windows(mapt: Track, test: Track, route: np.ndarray, params: MeasureParams,
+                    plan: WindowPlan = WindowPlan()) -> list[Candidate]:
+    """Judge every window of `params.L` test keyframes (every `plan.stride`) in each variant against
+    the whole map. `route` is the route distance between all keyframes, map first then test, shape
+    (N + T)²."""
+    n, L = len(mapt), params.L
+    sim_map = test.desc @ mapt.desc.T
+    sim_self = test.desc @ test.desc.T
+    prior_all = Poses.concat(mapt.poses, test.poses)
+    map_keys, map_rows = _tuple(range(n)), _tuple(mapt.rows)  # one tuple shared by every candidate
+    out = []
+    for end in range(L - 1, len(test), plan.stride):
+        keys = np.arange(end - L + 1, end + 1)
+        for variant in plan.variants:
+            inter = np.arange(max(0, keys[0] - plan.intermediate), keys[0]) if variant == "loop" else np.arange(0)
+            if variant == "loop" and len(inter) == 0:
+                continue
+            prior = np.r_[np.arange(n), n + inter]
+            sim = np.concatenate([sim_map[keys], sim_self[np.ix_(keys, inter)]], axis=1)
+            verdict = judge_window(sim, test.poses.take(keys), prior_all.take(prior), n, params,
+                                   route=route[np.ix_(prior, prior)])
+            out.append(Candidate(mapt.name, test.name, variant, int(end), map_keys, _tuple(inter), _tuple(keys),
+                                 map_rows, _tuple(test.rows[inter]), _tuple(test.rows[keys]), verdict))
+    return out
+
+
+def derive_novel(cand: Candidate, mapt: Track, test: Track, params: MeasureParams) -> Candidate | None:
+    """The A.O. window made from a revisit window by deleting from the map every mapping keyframe
+    within the halo (straight line) of any of its test keyframes, judged again by the kernel (novel by
+    construction; a case only when the remaining map aliases it, S⁻ ≥ τ_a); None when the window is
+    no revisit or nothing of the map is left."""
+    if cand.verdict.kind != REVISIT:
+        return None
+    keys, inter = np.array(cand.test_keys), np.array(cand.inter_keys, dtype=np.intp)
+    dist = np.linalg.norm(np.asarray(mapt.poses.xy)[:, None, :] - np.asarray(test.poses.xy)[keys][None, :, :], axis=2)
+    keep = np.flatnonzero(dist.min(axis=1) > params.halo)
+    if len(keep) == 0:
+        return None
+    tdesc = test.desc[keys]
+    sim = np.concatenate([tdesc @ mapt.desc[keep].T, tdesc @ test.desc[inter].T], axis=1)
+    prior = Poses.concat(mapt.poses.take(keep), test.poses.take(inter))
+    verdict = judge_window(sim, test.poses.take(keys), prior, len(keep), params)
+    assert verdict.kind == NOVEL, "deleting the overlap leaves every test keyframe beyond the halo"
+    return replace(cand, map_keys=_tuple(keep), map_rows=_tuple(mapt.rows[keep]), verdict=verdict, derived=True)

@@ -1,4 +1,5 @@
-"""Re-derive a stored case's measured ambiguity from its fields and the split's descriptors alone."""
+"""Re-derive a stored case from the traversals' poses and the typing model's descriptors alone: the
+window kernel run again on the case's rows, never on its stored `gt` or type (DESIGN §3)."""
 
 from __future__ import annotations
 
@@ -6,22 +7,52 @@ from typing import Mapping
 
 import numpy as np
 
-from topobench_sim.ambiguity.classify import CaseMeasure, classify_case
-from topobench_sim.records import Case, SplitParams
+from topobench_sim.ambiguity.window import Poses, Verdict, judge_window
+from topobench_sim.records import Case, MeasureParams, SeqRef
+
+
+def _rows(ref: SeqRef) -> np.ndarray:
+    return np.asarray(ref.frames, dtype=np.intp)
 
 
 def case_similarity(case: Case, descriptors: Mapping[str, np.ndarray]) -> np.ndarray:
     """The L×(N+I) similarity of the case's test keyframes to its map followed by intermediate keyframes."""
-    def rows(ref) -> np.ndarray:
-        return descriptors[ref.traversal][np.asarray(ref.frames, dtype=np.intp)]
+    prior = [descriptors[case.map.traversal][_rows(case.map)]]
+    if case.intermediate.frames:
+        prior.append(descriptors[case.intermediate.traversal][_rows(case.intermediate)])
+    return descriptors[case.test.traversal][_rows(case.test)] @ np.concatenate(prior).T
 
-    prior = [rows(case.map), rows(case.intermediate)] if case.intermediate.frames else [rows(case.map)]
-    return rows(case.test) @ np.concatenate(prior).T
+
+def case_poses(case: Case, poses: Mapping[str, Poses]) -> tuple[Poses, Poses]:
+    """(test keyframe poses, map-index poses) of a case from its traversals' poses."""
+    parts = [poses[case.map.traversal].take(_rows(case.map))]
+    if case.intermediate.frames:
+        parts.append(poses[case.intermediate.traversal].take(_rows(case.intermediate)))
+    return poses[case.test.traversal].take(_rows(case.test)), Poses.concat(*parts)
 
 
-def rederive(case: Case, descriptors: Mapping[str, np.ndarray], params: SplitParams) -> CaseMeasure:
-    """classify_case on the stored case: similarity from descriptors, halo from route_to_gt."""
-    sim = case_similarity(case, descriptors)
-    r2g = np.asarray(case.route_to_gt) if case.route_to_gt else None
-    return classify_case(sim, case.gt, None, alpha=params.alpha, tau_a=params.tau_a, la=params.la, halo=params.halo,
-                         route_to_gt=r2g)
+def rederive(case: Case, poses: Mapping[str, Poses], descriptors: Mapping[str, np.ndarray],
+             params: MeasureParams) -> Verdict:
+    """The kernel's verdict on a stored case. Route distances (needed for a revisit's halo) are the
+    case's `route_to_gt` (zeros for a case stored as novel, whose verdict then differs in kind
+    anyway); `topobench verify` checks them against the poses separately."""
+    test, prior = case_poses(case, poses)
+    r2g = np.asarray(case.route_to_gt, dtype=float) if case.route_to_gt else np.zeros(len(prior.yaw))
+    return judge_window(case_similarity(case, descriptors), test, prior, case.n_mapping, params, route_to_gt=r2g)
+
+
+AGREEMENT_COLUMNS = ("A+P", "P.O.", "A.O.", "not a case")
+
+
+def type_confusion(cases, poses: Mapping[str, Poses], descriptors: Mapping[str, np.ndarray],
+                   params: MeasureParams) -> np.ndarray:
+    """(3, 4) counts: rows the stored types (CASE_TYPES order), columns the type the same windows get
+    under other descriptors (a second VPR model), or 'not a case' — the paper's argument that
+    ambiguity belongs to the place, not to the model, measured on one split."""
+    from topobench_sim.records import CASE_TYPES
+
+    out = np.zeros((len(CASE_TYPES), len(AGREEMENT_COLUMNS)), dtype=np.int64)
+    for c in cases:
+        t = rederive(c, poses, descriptors, params).type
+        out[CASE_TYPES.index(c.type), AGREEMENT_COLUMNS.index(t if t is not None else "not a case")] += 1
+    return out

@@ -1,6 +1,11 @@
-"""`topobench generate`: render what a recipe needs, measure every candidate window with the
-reference model, keep the ones in the requested bands and adjust the worlds until the counts are
-filled. Resumable: rendered traversals and descriptors are reused; the split files appear last."""
+"""`topobench generate`: render what a recipe needs, judge every candidate window with the window
+kernel on the typing model's descriptors, keep the ones in the requested bands for each role, and
+adjust the worlds until the counts are filled. Resumable: rendered traversals and descriptors are
+reused; the split files appear last.
+
+Every world has an unmapped wing (the scene's `unmapped` regions): mapping traversals never enter
+it, test traversals visit it, so whole test sequences run where the map has never been (A.O.
+candidates); twins inside the mapped part make revisits ambiguous (A+P)."""
 
 from __future__ import annotations
 
@@ -13,99 +18,119 @@ from pathlib import Path
 
 import numpy as np
 
-from topobench_sim.ambiguity.mining import Candidate, ground_truth, measure_window
-from topobench_sim.ambiguity.roles import assign_roles
+from topobench_sim.ambiguity.mining import Candidate, Track, WindowPlan, measure_windows
+from topobench_sim.ambiguity.roles import environment_roles, uses_environment_roles
+from topobench_sim.ambiguity.window import Poses
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
+from topobench_sim.io.generation_report import GenerationReport, write_generation_report
 from topobench_sim.io.manifest import manifest
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
-from topobench_sim.records import CASE_TYPES, Case, SeqRef, Split, SplitParams
+from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams
 from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
 log = logging.getLogger(__name__)
 TRAIN_SEED_OFFSET = 10007
 WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
+OUT_OF_BAND = "out of band"
+
+
+@dataclass(frozen=True)
+class Chosen:
+    """A candidate window with its environment, the positions of its test keyframes, and its role:
+    fixed by the environment (environment roles) or None until selection claims it (block roles)."""
+
+    env: str
+    role: str | None
+    cand: Candidate
+    xy: np.ndarray
 
 
 @dataclass
 class Pool:
-    """Candidates measured so far and the ones chosen, with the bookkeeping the report needs."""
+    """Candidates judged so far and the ones chosen, with the bookkeeping the report needs."""
 
-    chosen: list[tuple[str, str, str, Candidate, str]] = field(default_factory=list)  # env, map, test, cand, variant
-    measured: Counter = field(default_factory=Counter)
-    novel_below: int = 0
+    chosen: list[Chosen] = field(default_factory=list)
+    windows: Counter = field(default_factory=Counter)   # by outcome: a type, or why the window is not a case
+    kinds: Counter = field(default_factory=Counter)     # revisit / novel / neither
     rounds: list[dict] = field(default_factory=list)
 
-    def count(self, ctype: str) -> int:
-        return sum(1 for c in self.chosen if c[3].measure.type == ctype)
+    def count(self, ctype: str, role: str | None = None) -> int:
+        """Chosen cases of a type (and role)."""
+        return sum(1 for c in self.chosen if c.cand.type == ctype and (role is None or c.role == role))
 
 
-def _in_band(c: Candidate, bands: dict[str, tuple[float, float]]) -> bool:
-    t = c.measure.type
+def quotas(recipe: GeneratorRecipe) -> dict[tuple[str, str], int]:
+    """Cases wanted per (type, role): round(val_share · n) validation cases of each type (at least one
+    when the type asks for two or more), the rest test cases."""
+    out = {}
+    for t, n in recipe.cases.items():
+        n_val = int(np.floor(recipe.val_share * n + 0.5))
+        if n >= 2 and recipe.val_share > 0:
+            n_val = max(1, n_val)
+        out[(t, "val")], out[(t, "test")] = n_val, n - n_val
+    return out
+
+
+def in_band(c: Candidate, bands: dict[str, tuple[float, float]]) -> bool:
+    """Whether a typed window's defining measure (S⁻ for A.O., r otherwise) lies in its type's band."""
+    t = c.type
     if t is None:
         return False
-    value = c.measure.s_minus if t == "A.O." else c.measure.ratio
-    if value is None:
+    value = c.verdict.measure.s_minus if t == "A.O." else c.verdict.measure.ratio
+    if value is None:  # no distractor outside the halo, or S⁺ ≤ 0: the window cannot be placed in a band
         return False
     lo, hi = bands[t]
     return lo <= value <= hi
 
 
-def _pose(frames) -> tuple[np.ndarray, np.ndarray]:
-    return np.array([[f.x, f.y] for f in frames]), np.array([f.yaw for f in frames])
+def _track(name: str, folder: Path, desc: np.ndarray) -> Track:
+    frames = read_frames(folder / "frames.csv")
+    xy = np.array([[f.x, f.y] for f in frames])
+    return Track(name, np.arange(len(frames)), Poses(xy, np.array([f.yaw for f in frames])),
+                 np.array([f.s for f in frames]), desc)
 
 
-def window_candidates(recipe: GeneratorRecipe, oracle: GeodesicOracle, map_frames, map_desc: np.ndarray, test_frames,
-                      test_desc: np.ndarray) -> list[tuple[Candidate, str]]:
-    """Measure every test window (every `stride` keyframes) in each variant against the whole map."""
-    mxy, myaw = _pose(map_frames)
-    txy, tyaw = _pose(test_frames)
-    n, t = len(mxy), len(txy)
-    allxy = np.concatenate([mxy, txy])
-    route = oracle.distances(allxy)
-    sim_map = test_desc @ map_desc.T
-    sim_test = test_desc @ test_desc.T
-    out = []
-    for end in range(recipe.L - 1, t, recipe.stride):
-        rows = np.arange(end - recipe.L + 1, end + 1)
-        for variant in recipe.variants:
-            inter = np.arange(max(0, rows[0] - recipe.intermediate), rows[0]) if variant == "loop" else np.arange(0)
-            if variant == "loop" and len(inter) == 0:
-                continue
-            prior = np.r_[np.arange(n), n + inter]
-            sim = np.concatenate([sim_map[rows], sim_test[rows][:, inter]], axis=1)
-            gt = ground_truth(txy[rows], tyaw[rows], allxy[prior], np.r_[myaw, tyaw[inter]])
-            cand = measure_window(sim, gt, route[np.ix_(prior, prior)], np.arange(n), inter, rows,
-                                  alpha=recipe.alpha, tau_a=recipe.tau_a, la=recipe.la, halo=recipe.halo)
-            out.append((cand, variant))
-    return out
+def _near(ch: Chosen, others: list[np.ndarray], halo: float) -> bool:
+    return any(float(np.min(np.linalg.norm(ch.xy[:, None, :] - o[None, :, :], axis=2))) <= halo for o in others)
 
 
-def _select(pool: Pool, found: list[tuple[str, str, str, Candidate, str]], recipe: GeneratorRecipe, rng) -> None:
-    """Fill the open counts from in-band candidates, spread over scenes, windows at least L/2 apart."""
-    taken = {(c[2], c[4], c[3].test_rows[-1]) for c in pool.chosen}
-    order = rng.permutation(len(found))
+def _select(pool: Pool, found: list[Chosen], recipe: GeneratorRecipe, want: dict[tuple[str, str], int], rng) -> None:
+    """Fill the open (type, role) quotas from eligible candidates, spread over environments round robin,
+    windows of one test traversal and variant at least L/2 keyframes apart.
+
+    A candidate without a role (block roles) claims its place for the first role whose quota is open
+    and that no chosen case of the other role comes within the halo of, so validation and test cases
+    of one environment end up in separate stretches of the test traversal, more than the halo apart."""
+    taken = {(c.cand.test, c.cand.variant, c.cand.end) for c in pool.chosen}
+    placed: dict[tuple[str, str], list[np.ndarray]] = {}
+    for c in pool.chosen:
+        placed.setdefault((c.env, c.role), []).append(c.xy)
     by_env: dict[str, list[int]] = {}
-    for i in order:
-        by_env.setdefault(found[i][0], []).append(i)
+    for i in rng.permutation(len(found)):
+        by_env.setdefault(found[i].env, []).append(int(i))
     queues = [by_env[e] for e in sorted(by_env)]
+    gap, halo = max(1, recipe.measure.L // 2), recipe.measure.halo
     while any(queues):
         for q in queues:
             if not q:
                 continue
-            env, mname, tname, cand, variant = found[q.pop(0)]
-            t = cand.measure.type
-            if t is None or pool.count(t) >= recipe.cases[t] or not _in_band(cand, recipe.bands):
+            ch = found[q.pop(0)]
+            c = ch.cand
+            if any(k[0] == c.test and k[1] == c.variant and abs(k[2] - c.end) < gap for k in taken):
                 continue
-            end = cand.test_rows[-1]
-            if any(k[0] == tname and k[1] == variant and abs(k[2] - end) < max(1, recipe.L // 2) for k in taken):
-                continue
-            taken.add((tname, variant, end))
-            pool.chosen.append((env, mname, tname, cand, variant))
+            for role in ((ch.role,) if ch.role is not None else ROLES):
+                other = ROLES[1 - ROLES.index(role)]
+                if pool.count(c.type, role) >= want[(c.type, role)] or _near(ch, placed.get((ch.env, other), []), halo):
+                    continue
+                taken.add((c.test, c.variant, c.end))
+                pool.chosen.append(Chosen(ch.env, role, c, ch.xy))
+                placed.setdefault((ch.env, role), []).append(ch.xy)
+                break
 
 
 def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
@@ -127,11 +152,94 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
     write_json_atomic(state, {"recipe": recipe.name, "recipe_digest": recipe.digest()})
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """One environment of a round: its traversals, the world's free grid and its scene."""
+
+    env: str
+    scene: str
+    map_name: str
+    test_name: str
+    free: np.ndarray
+
+
+def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
+    """The worlds of round r: for each, a mapping tour of the mapped part and a test tour of 60% of the
+    mapped regions and every unmapped one, under the round's test condition."""
+    names = [s.name for _, s in scenes]
+    plans, units, lightings = [], [], []
+    for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
+        wseed = scene.seed + 101 * r + WORLD_SEED_STRIDE * k
+        world = build_world(variant_recipe(scene, wseed, mode))
+        oracle = GeodesicOracle(world.free)
+        regions = [x.id for x in world.plan.regions]
+        wing = set(world.unmapped_regions())
+        mapped = [x for x in regions if x not in wing]
+        srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
+        sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
+        visit = sorted(sample | wing, key=regions.index)
+        env = scene.name + (f"-w{k}" if k else "") + (f"-v{r}" if r else "")
+        cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
+        mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
+        units.append(RenderUnit(path, wseed, mode, tour(world, oracle, mapped, mapped[0]), recipe.map_condition,
+                                recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
+        start = visit[int(srng.integers(len(visit)))]
+        units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
+                                recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
+        plans.append(_Plan(env, scene.name, mname, tname, world.free))  # the oracle is rebuilt from it
+        lightings.append(cond.lighting)
+    return plans, units, lightings
+
+
+def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, pool: Pool, r: int,
+                 progress: bool) -> list[Chosen]:
+    """Judge every window of the round's environments; the eligible ones (typed, in band, one role)."""
+    from topobench_sim.vpr.cache import embed_traversal
+
+    env_roles = None
+    if uses_environment_roles(recipe.worlds, recipe.val_share):
+        groups: dict[str, list[str]] = {}
+        for p in plans:
+            groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
+        env_roles = environment_roles(groups, recipe.val_share, recipe.seed)
+    window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
+    found = []
+    for p in plans:
+        mdir, tdir = out / "traversals" / p.map_name, out / "traversals" / p.test_name
+        mapt = _track(p.map_name, mdir, embed_traversal(model, mdir, progress=progress))
+        test = _track(p.test_name, tdir, embed_traversal(model, tdir, progress=progress))
+        route = GeodesicOracle(p.free).distances(np.concatenate([mapt.poses.xy, test.poses.xy]))
+        for c in measure_windows(mapt, test, route, recipe.measure, window_plan):
+            pool.kinds[c.verdict.kind] += 1
+            if c.type is None:
+                pool.windows[c.verdict.reason] += 1
+            elif not in_band(c, recipe.bands):
+                pool.windows[OUT_OF_BAND] += 1
+            else:
+                pool.windows[c.type] += 1  # only these can be kept: memory stays with what is eligible
+                found.append(Chosen(p.env, env_roles[p.env] if env_roles else None, c, test.poses.xy[list(c.test_keys)]))
+    return found
+
+
+def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Executor, progress: bool) -> list[Path]:
+    """A tour of every region of a training world per scene (the scene with another seed), never evaluated."""
+    units = []
+    for path, scene in scenes:
+        world = build_world(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
+        regions = [r.id for r in world.plan.regions]
+        units.append(RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is",
+                                tour(world, GeodesicOracle(world.free), regions, regions[0]), recipe.map_condition,
+                                recipe.seed, recipe.seed, recipe.spacing * 1.5,
+                                str(out / "training" / "traversals" / f"{scene.name}-train")))
+    run_units(units, executor, progress, "render training")
+    return [Path(u.out) for u in units]
+
+
 def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), force: bool = False,
              progress: bool = True) -> dict:
     """Generate the split a recipe describes into `out`; returns the achieved-vs-target report."""
-    from topobench_sim.vpr import WhitenedModel, fit_whitening, get_model, load_whitening
-    from topobench_sim.vpr.cache import embed_traversal
+    from topobench_sim.vpr import get_model
+    from topobench_sim.vpr.split_models import whitened_model, whitening_path
 
     recipe = load_generator(recipe_path)
     out = Path(out)
@@ -142,26 +250,12 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         raise InputError(recipe_path, "field 'scenes': two scenes share a name", "give each scene recipe its own name")
 
     # 1. Whitening, fitted on training worlds (other seeds of the same scenes), never on evaluated traversals.
-    train_units = []
-    for path, scene in scenes:
-        world = build_world(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
-        regions = [r.id for r in world.plan.regions]
-        train_units.append(RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is",
-                                      tour(world, GeodesicOracle(world.free), regions, regions[0]),
-                                      recipe.map_condition, recipe.seed, recipe.seed, recipe.spacing * 1.5,
-                                      str(out / "training" / "traversals" / f"{scene.name}-train")))
-    run_units(train_units, executor, progress, "render training")
+    train_dirs = _render_training(recipe, scenes, out, executor, progress)
     base = get_model(recipe.model)
-    w_path = out / "whitening.npz"
-    if w_path.is_file():
-        whitening = load_whitening(w_path)
-    else:
-        train = np.concatenate([embed_traversal(base, Path(u.out), progress=progress) for u in train_units])
-        whitening = fit_whitening(train, min(recipe.whitening_dim, len(train) - 1), base.id)
-        whitening.save(w_path)
-    model = WhitenedModel(base, whitening)
+    model = whitened_model(base, train_dirs, recipe.whitening_dim, whitening_path(out, base.id), progress)
 
-    # 2. Rounds of world variants until every type's count is filled.
+    # 2. Rounds of world variants until every (type, role) count is filled.
+    want = quotas(recipe)
     pool = Pool()
     rng = np.random.default_rng([recipe.seed, 5])
     for r in range(recipe.max_rounds):
@@ -172,81 +266,81 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # faithful ones make P.O. cases.
         need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
         mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
-        plans, units, lightings = [], [], []
-        for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
-            wseed = scene.seed + 101 * r + WORLD_SEED_STRIDE * k
-            world = build_world(variant_recipe(scene, wseed, mode))
-            oracle = GeodesicOracle(world.free)
-            held = {t.target for i, t in enumerate(world.recipe.twins) if (i + r) % 2 == 1}
-            regions = [x.id for x in world.plan.regions]
-            mapped = [x for x in regions if x not in held]
-            srng = np.random.default_rng([recipe.seed, r, regions.__len__(), len(names), names.index(scene.name)]
-                                         + ([k] if k else []))
-            visit = sorted(set(mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]) | held,
-                           key=regions.index)
-            env = scene.name + (f"-w{k}" if k else "") + (f"-v{r}" if r else "")
-            cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
-            mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
-            units.append(RenderUnit(path, wseed, mode, tour(world, oracle, mapped, mapped[0]), recipe.map_condition,
-                                    recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
-            start = visit[int(srng.integers(len(visit)))]
-            units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
-                                    recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
-            plans.append((env, mname, tname, world.free))  # the oracle is rebuilt from it: a round holds many worlds
-            lightings.append(cond.lighting)
+        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out)
         run_units(units, executor, progress, f"render round {r}")
-        found, measured_before = [], sum(pool.measured.values())
-        for env, mname, tname, free in plans:
-            oracle = GeodesicOracle(free)
-            mdir, tdir = out / "traversals" / mname, out / "traversals" / tname
-            cands = window_candidates(recipe, oracle, read_frames(mdir / "frames.csv"), embed_traversal(model, mdir, progress=progress),
-                                      read_frames(tdir / "frames.csv"), embed_traversal(model, tdir, progress=progress))
-            for cand, variant in cands:
-                pool.measured[cand.measure.type or "below τ_a"] += 1
-                if _in_band(cand, recipe.bands):  # only these can be kept: memory stays with what is in band
-                    found.append((env, mname, tname, cand, variant))
+        judged_before = sum(pool.windows.values())
+        found = _judge_round(recipe, plans, model, out, pool, r, progress)
         before = {t: pool.count(t) for t in CASE_TYPES}
-        _select(pool, found, recipe, rng)
+        _select(pool, found, recipe, want, rng)
         pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans), "conditions": sorted(set(lightings)),
-                            "candidates": sum(pool.measured.values()) - measured_before, "in_band": len(found),
+                            "candidates": sum(pool.windows.values()) - judged_before, "in_band": len(found),
                             "kept": {t: pool.count(t) - before[t] for t in CASE_TYPES}})
 
+    _prune_unused(out, pool)
+    if recipe.mapping_model != recipe.model:
+        _embed_mapping_model(recipe, train_dirs, out, progress)
     return _write(recipe, out, pool, model.id)
 
 
+def _embed_mapping_model(recipe: GeneratorRecipe, train_dirs: list[Path], out: Path, progress: bool) -> None:
+    """The mapping model (≠ the typing model): whitened on the same training worlds and embedded for every
+    kept traversal, so evaluation reads descriptors and never writes into the split."""
+    from topobench_sim.vpr import get_model
+    from topobench_sim.vpr.cache import embed_traversal
+    from topobench_sim.vpr.split_models import whitened_model, whitening_path
+
+    base = get_model(recipe.mapping_model)
+    mapping = whitened_model(base, train_dirs, recipe.whitening_dim, whitening_path(out, base.id), progress)
+    for folder in sorted((out / "traversals").iterdir()):
+        embed_traversal(mapping, folder, progress=progress)
+
+
+def _prune_unused(out: Path, pool: Pool) -> None:
+    """Remove the traversals (and their descriptors) that no chosen case uses."""
+    used = {c.cand.map for c in pool.chosen} | {c.cand.test for c in pool.chosen}
+    for folder in sorted((out / "traversals").iterdir()):
+        if folder.name not in used:
+            shutil.rmtree(folder)
+            for rows in (out / "descriptors").glob(f"*/{folder.name}.*"):
+                rows.unlink()
+
+
+def _case(ch: Chosen) -> Case:
+    c, m = ch.cand, ch.cand.verdict.measure
+    rnd = (lambda x: None if x is None else round(float(x), 9))
+    return Case(id=c.case_id, env=ch.env, type=c.type, variant=c.variant, role=ch.role,
+                map=SeqRef(c.map, c.map_rows), intermediate=SeqRef(c.test, c.intermediate_rows),
+                test=SeqRef(c.test, c.test_rows), gt=c.verdict.gt, route_to_gt=c.verdict.route_to_gt,
+                s_plus=rnd(m.s_plus), s_minus=rnd(m.s_minus), ratio=rnd(m.ratio), distractor=m.distractor)
+
+
 def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dict:
-    cases: list[Case] = []
-    drafts = sorted(pool.chosen, key=lambda c: (c[0], c[2], c[3].test_rows[-1], c[4]))
-    ids = [f"{tname}-{cand.test_rows[-1]:03d}-{variant}" for env, mname, tname, cand, variant in drafts]
-    roles = assign_roles(ids, [c[3].measure.type for c in drafts], [c[0] for c in drafts], recipe.val_share, recipe.seed)
-    for cid, (env, mname, tname, cand, variant), role in zip(ids, drafts, roles):
-        m = cand.measure
-        rnd = (lambda x: None if x is None else round(float(x), 9))
-        cases.append(Case(id=cid, env=env, type=m.type, variant=variant, role=role,
-                          map=SeqRef(mname, cand.map_rows), intermediate=SeqRef(tname, cand.intermediate_rows),
-                          test=SeqRef(tname, cand.test_rows), gt=cand.gt,
-                          route_to_gt=cand.route_to_gt, s_plus=rnd(m.s_plus),
-                          s_minus=rnd(m.s_minus), ratio=rnd(m.ratio), distractor=m.distractor))
+    chosen = sorted(pool.chosen, key=lambda ch: (ch.env, ch.cand.test, ch.cand.end, ch.cand.variant))
+    cases = [_case(ch) for ch in chosen]
     if not cases:
         raise InputError(out, "no candidate landed in a requested band", "widen the bands or add scenes")
-    params = SplitParams(name=recipe.name, model=model_id, seed=recipe.seed, L=recipe.L, d=recipe.d, alpha=recipe.alpha,
-                         tau_a=recipe.tau_a, la=recipe.la, halo=recipe.halo, val_share=recipe.val_share)
-    report = {"target": recipe.cases, "achieved": {t: sum(c.type == t for c in cases) for t in CASE_TYPES},
-              "by_variant": {v: sum(c.variant == v for c in cases) for v in recipe.variants},
-              "in_band": sum(_in_band(ch[3], recipe.bands) for ch in pool.chosen) / len(pool.chosen),
-              "bands": {k: list(v) for k, v in recipe.bands.items()}, "measured": dict(sorted(pool.measured.items())),
-              "rounds": pool.rounds}
+    params = SplitParams(name=recipe.name, model=model_id, seed=recipe.seed, measure=recipe.measure, d=recipe.d,
+                         val_share=recipe.val_share)
+    report = GenerationReport(
+        windows=dict(pool.windows), kinds=dict(pool.kinds),
+        role_unit="environment" if uses_environment_roles(recipe.worlds, recipe.val_share) else "block",
+        details={"target": recipe.cases, "achieved": {t: sum(c.type == t for c in cases) for t in CASE_TYPES},
+                 "by_role": {r: {t: sum(c.type == t and c.role == r for c in cases) for t in CASE_TYPES} for r in ROLES},
+                 "by_variant": {v: sum(c.variant == v for c in cases) for v in recipe.variants},
+                 "bands": {k: [lo, hi if np.isfinite(hi) else None] for k, (lo, hi) in recipe.bands.items()},
+                 "rounds": pool.rounds})
     gen = out / "generation"
-    write_json_atomic(gen / "report.json", report)
+    write_generation_report(out, report)
     from topobench_sim.report.stats import generation_markdown, ratio_histograms
 
-    write_text_atomic(gen / "report.md", generation_markdown(recipe.name, report, cases))
+    write_text_atomic(gen / "report.md", generation_markdown(recipe.name, report.to_json(), cases))
     ratio_histograms({recipe.name: cases}, gen / "ratios.png")
     # The split files last: their presence marks a finished generation.
     recipe_json = recipe.to_json()
     recipe_json["setting"] = "indoor"
+    recipe_json["role_unit"] = report.role_unit
     recipe_json["training"] = sorted(p.name for p in (out / "training" / "traversals").iterdir())
     write_split_files(Split(params, tuple(cases), recipe_json), out)
     write_json_atomic(out / "manifest.json", manifest(out))
     (gen / "progress.json").unlink(missing_ok=True)
-    return report
+    return report.to_json()

@@ -5,15 +5,18 @@ rules and writes one split."""
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
 from topobench_sim.errors import InputError
-from topobench_sim.io.atomic import staged_dir, write_json_atomic
+from topobench_sim.io.atomic import staged_dir
+from topobench_sim.io.generation_report import GenerationReport, write_generation_report
 from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_traversal
-from topobench_sim.records import CASE_TYPES, Split, SplitParams
+from topobench_sim.records import CASE_TYPES, MeasureParams, Split, SplitParams
+from topobench_sim.vpr.names import DEFAULT_MODEL
 
 _KEYS = frozenset({"name", "source", "setting", "pairs", "t2", "L", "stride", "d", "model", "seed", "val_share",
                    "stride_m", "sequence_key", "notes"})
@@ -31,7 +34,7 @@ class RealRecipe:
     L: int = 10
     stride: int = 2
     d: float = 3.0
-    model: str = "effnet-lite0-gem"
+    model: str = DEFAULT_MODEL
     seed: int = 0
     val_share: float = 0.2
     stride_m: float | None = None
@@ -45,7 +48,7 @@ def is_real_recipe(path: Path) -> bool:
 
 def load_real(path: Path) -> RealRecipe:
     """Read and validate a real-split recipe."""
-    from topobench_sim.adapters import FORMATS
+    from topobench_sim.adapters import formats
 
     f = Fields(load_yaml(path, "recipe", "generators/"), path)
     f.reject_unknown(_KEYS)
@@ -59,22 +62,22 @@ def load_real(path: Path) -> RealRecipe:
         pairs.append((pf.str("map"), tuple(tests)))
     if not pairs:
         raise f.error("pairs", "no pairs", "name at least one map and its test traversals")
-    return RealRecipe(name=f.str("name"), source=f.choice("source", FORMATS), setting=f.choice("setting",
+    return RealRecipe(name=f.str("name"), source=f.choice("source", tuple(formats())), setting=f.choice("setting",
                       ("indoor", "outdoor")), pairs=tuple(pairs), t2=f.float("t2", 0.35, minimum=0.0),
                       L=f.int("L", 10, minimum=1), stride=f.int("stride", 2, minimum=1), d=f.float("d", 3.0, minimum=0.0),
-                      model=f.str("model", "effnet-lite0-gem"), seed=f.int("seed", 0),
+                      model=f.str("model", DEFAULT_MODEL), seed=f.int("seed", 0),
                       val_share=f.float("val_share", 0.2, minimum=0.0, maximum=1.0),
                       stride_m=f.float("stride_m", None, minimum=0.0, nullable=True))
 
 
 def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool = False, progress: bool = True) -> dict:
     """Import, whiten, mine and write; returns the counts per type and pair."""
-    import numpy as np
-
-    from topobench_sim.adapters import importers
-    from topobench_sim.mine import MiningRules, drafts_to_cases, mine_cases, with_roles
-    from topobench_sim.vpr import WhitenedModel, fit_whitening, get_model
+    from topobench_sim.adapters import formats
+    from topobench_sim.ambiguity.mining import WindowPlan
+    from topobench_sim.mine import keyframe_track, mine_cases, test_roles
+    from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
+    from topobench_sim.vpr.split_models import whitened_model, whitening_path
 
     recipe = load_real(recipe_path)
     if data is None:
@@ -89,32 +92,37 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
             found = False
         if not found:
             raise InputError(data / n, f"traversal {n!r} of {recipe_path} not found", f"download it into {data}")
-    imp = importers()[recipe.source]
+    imp = formats()[recipe.source].importer
     with staged_dir(out, force) as tmp:
         for n in names:
             imp(data / n, tmp / "traversals" / n, stride_m=recipe.stride_m)
         travs = {n: read_traversal(tmp / "traversals" / n) for n in names}
         base = get_model(recipe.model)
         maps = sorted({m for m, _ in recipe.pairs})
-        train = np.concatenate([embed_traversal(base, tmp / "traversals" / m, progress=progress) for m in maps])
-        w = fit_whitening(train, min(64, len(train) - 1), base.id)
-        w.save(tmp / "whitening.npz")
-        model = WhitenedModel(base, w)
+        model = whitened_model(base, [tmp / "traversals" / m for m in maps], 64, whitening_path(tmp, base.id), progress)
         desc = {n: embed_traversal(model, tmp / "traversals" / n, progress=progress) for n in names}
-        rules = MiningRules(t2=recipe.t2, L=recipe.L, stride=recipe.stride)
-        cases, per_pair = [], {}
+        tracks = {n: keyframe_track(travs[n], desc[n]) for n in names}
+        params = MeasureParams(L=recipe.L, t2=recipe.t2)
+        by_env: dict[str, set[str]] = {}
         for m, tests in recipe.pairs:
-            drafts = mine_cases([travs[m], *[travs[t] for t in tests]], desc, rules)
-            got = drafts_to_cases(drafts, m, travs[m].meta.env, prefix=f"{m}--")
-            per_pair[m] = {t: sum(c.type == t for c in got) for t in CASE_TYPES}
-            cases += got
+            by_env.setdefault(travs[m].meta.env, set()).update(tests)
+        roles = {}
+        for env, tests in sorted(by_env.items()):
+            roles.update(test_roles([tracks[t] for t in sorted(tests)], params, recipe.val_share, recipe.seed, env))
+        cases, per_pair, windows = [], {}, Counter()
+        for m, tests in recipe.pairs:
+            mined = mine_cases(tracks[m], [tracks[t] for t in tests], params, WindowPlan(stride=recipe.stride), roles,
+                               env=travs[m].meta.env, prefix=f"{m}--")
+            per_pair[m] = {t: sum(c.type == t for c in mined.cases) for t in CASE_TYPES}
+            windows.update(mined.windows)
+            cases += mined.cases
         if not cases:
             raise InputError(recipe_path, "no case could be mined from any pair", "check the pairs revisit their maps")
-        params = SplitParams(name=recipe.name, model=model.id, seed=recipe.seed, L=recipe.L, d=recipe.d,
-                             val_share=recipe.val_share)
+        sp = SplitParams(name=recipe.name, model=model.id, seed=recipe.seed, measure=params, d=recipe.d,
+                         val_share=recipe.val_share)
         meta = {"source": recipe.source, "setting": recipe.setting, "t2": recipe.t2, "data": str(data),
                 "pairs": [{"map": m, "tests": list(t)} for m, t in recipe.pairs], "counts_per_map": per_pair,
-                "whitening": "fitted on the maps"}
-        write_split_files(Split(params, with_roles(cases, recipe.val_share, recipe.seed), meta), tmp)
-        write_json_atomic(tmp / "generation" / "report.json", meta)
+                "whitening": "fitted on the maps", "role_unit": "block"}
+        write_split_files(Split(sp, tuple(cases), meta), tmp)
+        write_generation_report(tmp, GenerationReport(dict(windows), "block", details=meta))
     return {"counts": {t: sum(c.type == t for c in cases) for t in CASE_TYPES}, "per_map": per_pair}

@@ -4,15 +4,21 @@ ratio band, test length, conditions, variants, reference model, seed. Unknown ke
 from __future__ import annotations
 
 import hashlib
-from dataclasses import asdict, dataclass, field
+import math
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.fields import Fields, load_yaml
-from topobench_sim.records import CASE_TYPES, VARIANTS
+from topobench_sim.io.split import measure_params
+from topobench_sim.records import CASE_TYPES, VARIANTS, MeasureParams
+from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL
 from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
 
-DEFAULT_BANDS = {"A+P": (0.9, 1.1), "P.O.": (0.0, 0.8), "A.O.": (0.35, 1.0)}
+def default_bands(measure: MeasureParams = MeasureParams()) -> dict[str, tuple[float, float]]:
+    """The full type definitions as bands (DESIGN §3): A+P r ≥ α (unbounded: a distractor may score above
+    the true place), P.O. r < α, A.O. S⁻ ≥ τ_a."""
+    return {"A+P": (measure.alpha, math.inf), "P.O.": (0.0, measure.alpha), "A.O.": (measure.tau_a, 1.0)}
 
 
 @dataclass(frozen=True)
@@ -38,8 +44,8 @@ class GeneratorRecipe:
     name: str
     scenes: tuple[Path, ...]
     cases: dict[str, int]
-    bands: dict[str, tuple[float, float]] = field(default_factory=lambda: dict(DEFAULT_BANDS))
-    L: int = 10
+    bands: dict[str, tuple[float, float]] = field(default_factory=default_bands)
+    measure: MeasureParams = MeasureParams()
     d: float = 3.0
     spacing: float = 0.5
     stride: int = 2
@@ -48,14 +54,11 @@ class GeneratorRecipe:
     test_conditions: tuple[ConditionSpec, ...] = (ConditionSpec("dusk"),)
     variants: tuple[str, ...] = VARIANTS
     val_share: float = 0.2
-    model: str = "effnet-lite0-gem"
+    model: str = DEFAULT_MODEL
+    mapping_model: str = DEFAULT_MAPPING_MODEL
     whitening_dim: int = 64
     max_rounds: int = 4
     worlds: int = 1
-    alpha: float = 0.9
-    tau_a: float = 0.35
-    la: int = 2
-    halo: float = 3.0
     seed: int = 0
     scene_names: tuple[str, ...] = ()  # the scenes as the recipe writes them (paths relative to it)
 
@@ -70,16 +73,17 @@ class GeneratorRecipe:
         d["scenes"] = list(self.scene_names) or [p.name for p in self.scenes]
         d["scene_sha256"] = [hashlib.sha256(Path(p).read_bytes()).hexdigest() for p in self.scenes]
         del d["scene_names"]
-        d["bands"] = {k: list(v) for k, v in self.bands.items()}
+        d["bands"] = {k: [lo, hi if math.isfinite(hi) else None] for k, (lo, hi) in self.bands.items()}
         d["test_conditions"] = [asdict(c) for c in self.test_conditions]
         d["map_condition"] = asdict(self.map_condition)
         d["variants"] = list(self.variants)
         return d
 
 
-_KEYS = frozenset({"name", "scenes", "cases", "bands", "L", "d", "spacing", "stride", "intermediate", "map_condition",
-                   "test_conditions", "variants", "val_share", "model", "whitening_dim", "max_rounds", "worlds", "alpha", "tau_a",
-                   "la", "halo", "seed"})
+_MEASURE_KEYS = frozenset(f.name for f in fields(MeasureParams))
+_KEYS = frozenset({"name", "scenes", "cases", "bands", "d", "spacing", "stride", "intermediate", "map_condition",
+                   "test_conditions", "variants", "val_share", "model", "mapping_model", "whitening_dim", "max_rounds",
+                   "worlds", "seed"}) | _MEASURE_KEYS
 
 
 def _condition(data: object, path: Path, where: str) -> ConditionSpec:
@@ -114,16 +118,25 @@ def load_generator(path: Path) -> GeneratorRecipe:
     counts = {t: cases.int(t, 0, minimum=0) for t in CASE_TYPES}
     if sum(counts.values()) == 0:
         raise f.error("cases", "asks for no cases")
-    bands = dict(DEFAULT_BANDS)
+    measure = measure_params(f)
+    bands = default_bands(measure)
     if "bands" in f.data:
         b = f.obj("bands")
         b.reject_unknown(set(CASE_TYPES))
         for t in CASE_TYPES:
             if t in b.data:
                 v = b.list(t)
-                if len(v) != 2 or not all(isinstance(x, (int, float)) for x in v) or v[0] > v[1]:
+                if len(v) == 2 and v[1] is None:  # an open upper bound
+                    v = [v[0], math.inf]
+                if (len(v) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+                        or any(math.isnan(float(x)) for x in v) or float(v[0]) > float(v[1])):
                     raise b.error(t, f"expected [low, high], got {v!r}")
                 bands[t] = (float(v[0]), float(v[1]))
+    inside = default_bands(measure)
+    for t, (lo, hi) in bands.items():
+        if lo < inside[t][0] - 1e-12 or hi > inside[t][1] + 1e-12:
+            raise f.error("bands", f"{t} band [{lo:g}, {hi:g}] leaves the type's definition [{inside[t][0]:g}, {inside[t][1]:g}]",
+                          "a band may only narrow its type (DESIGN §3)")
     variants = tuple(f.list("variants", list(VARIANTS)))
     for v in variants:
         if v not in VARIANTS:
@@ -133,12 +146,11 @@ def load_generator(path: Path) -> GeneratorRecipe:
         raise f.error("test_conditions", "empty", "give at least one condition")
     return GeneratorRecipe(
         name=f.str("name"), scenes=tuple(_scene_path(str(s), path) for s in scenes), cases=counts, bands=bands,
-        scene_names=tuple(str(s) for s in scenes),
-        L=f.int("L", 10, minimum=1), d=f.float("d", 3.0, minimum=0.0), spacing=f.float("spacing", 0.5, minimum=0.1),
+        scene_names=tuple(str(s) for s in scenes), measure=measure,
+        d=f.float("d", 3.0, minimum=0.0), spacing=f.float("spacing", 0.5, minimum=0.1),
         stride=f.int("stride", 2, minimum=1), intermediate=f.int("intermediate", 20, minimum=0),
         map_condition=_condition(f.raw("map_condition", {"lighting": "day"}), path, "map_condition"),
         test_conditions=conds, variants=variants, val_share=f.float("val_share", 0.2, minimum=0.0, maximum=1.0),
-        model=f.str("model", "effnet-lite0-gem"), whitening_dim=f.int("whitening_dim", 64, minimum=2),
-        max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1),
-        alpha=f.float("alpha", 0.9), tau_a=f.float("tau_a", 0.35),
-        la=f.int("la", 2, minimum=1), halo=f.float("halo", 3.0, minimum=0.0), seed=f.int("seed", 0))
+        model=f.str("model", DEFAULT_MODEL), mapping_model=f.str("mapping_model", DEFAULT_MAPPING_MODEL),
+        whitening_dim=f.int("whitening_dim", 64, minimum=2),
+        max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1), seed=f.int("seed", 0))

@@ -61,7 +61,7 @@ def run_unit(unit: RenderUnit) -> str:
         return str(out)
     world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
     route = plan_route(world, GeodesicOracle(world.free), RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed))
-    write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out, seed=unit.route_seed)
+    write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out)
     return str(out)
 
 

@@ -176,3 +176,24 @@ class Fields:
             raise self.error(key, f"schema version {version} is not supported",
                              f"this topobench reads version {supported}; upgrade or regenerate the file")
         return version
+
+
+def number_record(cls: type, f: Fields, bounds: dict[str, tuple[float | None, float | None]] | None = None,
+                  defaults: Any = None) -> Any:
+    """A frozen dataclass whose fields are all ints or floats, read from `f` (absent keys take the
+    dataclass's defaults, or those of the instance `defaults`); each value checked against `bounds`."""
+    import dataclasses
+
+    bounds = bounds or {}
+    base = defaults if defaults is not None else cls()
+    values = {}
+    for fd in dataclasses.fields(cls):
+        lo, hi = bounds.get(fd.name, (None, None))
+        default = getattr(base, fd.name)
+        if isinstance(default, int) and not isinstance(default, bool):
+            values[fd.name] = f.int(fd.name, default, minimum=None if lo is None else int(lo))
+            if hi is not None and values[fd.name] > hi:
+                raise f.error(fd.name, f"must be at most {hi:g}, got {values[fd.name]}")
+        else:
+            values[fd.name] = f.float(fd.name, float(default), minimum=lo, maximum=hi)
+    return cls(**values)

@@ -63,3 +63,13 @@ def verify(split_dir: Path, pinned_path: Path | None = None) -> list[str]:
     out += [f"missing: {g}" for g in sorted(set(want) - set(have))]
     out += [f"extra:   {g}" for g in sorted(set(have) - set(want))]
     return out
+
+
+def write_pinned(split_dir: Path, out: Path, force: bool = False) -> dict:
+    """Write the compact (pinned) manifest of a split to `out`; returns it."""
+    from topobench_sim.io.atomic import refuse_overwrite, write_json_atomic
+
+    refuse_overwrite(out, force)
+    pinned = pinned_form(manifest(split_dir))
+    write_json_atomic(out, pinned)
+    return pinned

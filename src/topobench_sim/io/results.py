@@ -7,12 +7,15 @@ bytes; the host, start time and wall time of a run go to run.json beside it.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import platform
 import subprocess
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from topobench_sim import __version__
 from topobench_sim.errors import InputError
@@ -22,6 +25,7 @@ from topobench_sim.records import CASE_TYPES, RESULTS_SCHEMA
 from topobench_sim.scoring.summary import ScoreSummary
 
 SWEEP_HEADER = ("mapper", "tau", "role") + CASE_TYPES + ("bla",)
+PREDICTIONS_SCHEMA = 1
 
 
 @dataclass(frozen=True)
@@ -47,6 +51,11 @@ def git_commit(path: Path | None = None) -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return out.stdout.strip() or None
+
+
+def file_digest(path: Path) -> str:
+    """sha256 of a file, recorded as provenance of what was scored."""
+    return "sha256:" + hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def stable_provenance(seed: int | None, inputs: dict[str, str]) -> dict:
@@ -75,12 +84,94 @@ def sweep_csv_text(summaries: dict[str, ScoreSummary]) -> str:
     return buf.getvalue()
 
 
-def write_results(results: Results, summaries: dict[str, ScoreSummary], run_dir: Path, run: dict) -> None:
-    """Write results.json, sweep.csv and run.json into an (already staged) run folder."""
+def write_results(results: Results, summaries: dict[str, ScoreSummary], run_dir: Path, run: dict,
+                  predictions: dict[str, "Predictions"] | None = None) -> None:
+    """Write results.json, sweep.csv, run.json and predictions/ into an (already staged) run folder."""
     run_dir = Path(run_dir)
     (run_dir / "results.json").write_text(dumps_json(results.to_json()), encoding="utf-8")
     (run_dir / "sweep.csv").write_text(sweep_csv_text(summaries), encoding="utf-8")
+    for name, p in (predictions or {}).items():
+        save_predictions(run_dir, name, p)
     (run_dir / "run.json").write_text(dumps_json(run), encoding="utf-8")
+
+
+@dataclass(frozen=True)
+class MapperResult:
+    """One mapper's entry of results.json: its parameters, score range and label, the share of cases
+    it answered per τ, its summary, and figures per split, per environment and of its graphs."""
+
+    params: dict
+    summary: ScoreSummary
+    score_range: tuple[float, float] | None = None
+    score_label: str | None = None
+    answered: tuple[float, ...] | None = None
+    extra: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        """The mapper's object in results.json (fields that do not apply are left out)."""
+        head: dict = {"params": self.params}
+        if self.score_range is not None:
+            head["score_range"] = list(self.score_range)
+        if self.score_label is not None:
+            head["score_label"] = self.score_label
+        if self.answered is not None:
+            head["answered"] = list(self.answered)
+        return {**head, **self.summary.to_json(), **self.extra}
+
+    @classmethod
+    def from_json(cls, doc: dict) -> "MapperResult":
+        """The record `to_json` wrote."""
+        summary_keys = {"types", "bla", "bla_reason", "headline", "sweep", "operating_points"}
+        head = {"params", "score_range", "score_label", "answered"}
+        return cls(params=doc.get("params", {}), summary=ScoreSummary.from_json(doc),
+                   score_range=tuple(doc["score_range"]) if doc.get("score_range") else None,
+                   score_label=doc.get("score_label"),
+                   answered=tuple(doc["answered"]) if doc.get("answered") is not None else None,
+                   extra={k: v for k, v in doc.items() if k not in summary_keys | head})
+
+
+@dataclass(frozen=True)
+class Predictions:
+    """One mapper's decisions in a run: `pred[i, j]` is the map index (or −1) case `case_ids[i]` got at
+    threshold `taus[j]` (ascending)."""
+
+    case_ids: tuple[str, ...]
+    taus: np.ndarray
+    pred: np.ndarray
+
+    def at(self, tau: float) -> dict[str, int]:
+        """Each case's decision at the grid threshold nearest `tau`."""
+        ti = int(np.argmin(np.abs(self.taus - tau)))
+        return dict(zip(self.case_ids, (int(v) for v in self.pred[:, ti])))
+
+
+def save_predictions(run_dir: Path, name: str, p: Predictions) -> Path:
+    """Write `predictions/<name>.npz` (case_ids, taus, pred and the schema version) into a run folder."""
+    path = Path(run_dir) / "predictions" / f"{name}.npz"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buf = io.BytesIO()
+    np.savez(buf, schema_version=np.array(PREDICTIONS_SCHEMA), case_ids=np.array(p.case_ids), taus=p.taus, pred=p.pred)
+    path.write_bytes(buf.getvalue())
+    return path
+
+
+def load_predictions(run_dir: Path, name: str) -> Predictions:
+    """Read a run's `predictions/<name>.npz`, checking its schema version and shapes."""
+    path = Path(run_dir) / "predictions" / f"{name}.npz"
+    if not path.is_file():
+        raise InputError(path, "file not found", "the run has no predictions for this mapper")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            version = int(z["schema_version"]) if "schema_version" in z else None
+            ids, taus, pred = z["case_ids"], z["taus"], z["pred"]
+    except (KeyError, ValueError, OSError) as exc:
+        raise InputError(path, f"not a predictions archive: {exc}", "evaluate the run again") from None
+    if version != PREDICTIONS_SCHEMA:
+        raise InputError(path, f"schema version {version} is not supported",
+                         f"this topobench reads version {PREDICTIONS_SCHEMA}; evaluate the run again")
+    if pred.ndim != 2 or pred.shape != (len(ids), len(taus)) or pred.dtype.kind != "i":
+        raise InputError(path, f"pred {pred.shape} {pred.dtype} does not fit {len(ids)} cases × {len(taus)} thresholds")
+    return Predictions(tuple(str(i) for i in ids), taus, pred)
 
 
 def read_results(path: Path) -> Results:

@@ -8,31 +8,37 @@ from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
-from topobench_sim.io.fields import Fields, load_json, read_text
+from topobench_sim.io.fields import Fields, load_json, number_record, read_text
 from topobench_sim.io.traversal import read_frames
-from topobench_sim.records import (CASE_TYPES, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case,
-                                   SeqRef, Split, SplitParams)
+from topobench_sim.records import (CASE_TYPES, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case, MeasureParams,
+                                   OdometryNoise, SeqRef, Split, SplitParams)
 
-_PARAM_NAMES = tuple(f.name for f in fields(SplitParams))
-_SPLIT_KEYS = frozenset(_PARAM_NAMES) | {"recipe"}
+_SPLIT_KEYS = frozenset({"schema_version", "name", "model", "seed", "measure", "d", "val_share", "odometry", "recipe"})
 _CASE_KEYS = frozenset(f.name for f in fields(Case))
+MEASURE_BOUNDS = {"L": (1, None), "la": (1, None), "alpha": (0.0, None), "t2": (-1.0, 1.0), "halo": (0.0, None),
+                  "gt_radius": (0.0, None), "gt_heading_deg": (0.0, 180.0)}
+ODOMETRY_BOUNDS = {k: (0.0, None) for k in ("trans", "trans_floor", "rot", "rot_floor")}
+
+
+def measure_params(f: Fields, defaults: MeasureParams | None = None) -> MeasureParams:
+    """The measurement constants from an object (a split's `measure`, or a recipe's top level), unknown
+    keys left to the caller; every bound checked."""
+    return number_record(MeasureParams, f, MEASURE_BOUNDS, defaults)
 
 
 def params_from_json(f: Fields) -> SplitParams:
     """Validate split parameters; unknown keys are errors."""
     f.schema("schema_version", SPLIT_SCHEMA)
+    m = f.obj("measure", {})
+    m.reject_unknown({fd.name for fd in fields(MeasureParams)})
+    o = f.obj("odometry", {})
+    o.reject_unknown({fd.name for fd in fields(OdometryNoise)})
     d = SplitParams.__dataclass_fields__
     return SplitParams(
-        name=f.str("name"), model=f.str("model"), seed=f.int("seed"),
-        L=f.int("L", d["L"].default, minimum=1),
+        name=f.str("name"), model=f.str("model"), seed=f.int("seed"), measure=measure_params(m),
         d=f.float("d", d["d"].default, minimum=0.0),
-        alpha=f.float("alpha", d["alpha"].default, minimum=0.0),
-        tau_a=f.float("tau_a", d["tau_a"].default),
-        la=f.int("la", d["la"].default, minimum=1),
-        halo=f.float("halo", d["halo"].default, minimum=0.0),
-        gt_radius=f.float("gt_radius", d["gt_radius"].default, minimum=0.0),
-        gt_heading_deg=f.float("gt_heading_deg", d["gt_heading_deg"].default, minimum=0.0, maximum=180.0),
         val_share=f.float("val_share", d["val_share"].default, minimum=0.0, maximum=1.0),
+        odometry=number_record(OdometryNoise, o, ODOMETRY_BOUNDS),
     )
 
 
@@ -77,10 +83,12 @@ def case_from_json(data: object, file: str | Path, where: str,
             raise f.error("gt", f"{members!r} is not a list of map indices in [0, {n_map})")
         gt.append(tuple(members))
     revisit = ctype in REVISIT_TYPES
-    if revisit != bool(gt[-1]):
-        raise f.error("type", f"type {ctype} but the last test keyframe has "
-                      f"{'no' if not gt[-1] else 'a'} ground-truth match",
+    if revisit and not gt[-1]:
+        raise f.error("type", f"type {ctype} but the last test keyframe has no ground-truth match",
                       "A+P and P.O. are revisits; A.O. is novel")
+    if not revisit and any(j < len(mp.frames) for g in gt for j in g):
+        raise f.error("gt", "a novel (A.O.) case has a mapping keyframe in its ground truth",
+                      "only the robot's own intermediate keyframes may show a novel case's places")
     route = f.list("route_to_gt")
     if revisit and len(route) != n_map:
         raise f.error("route_to_gt", f"{len(route)} distances for {n_map} map indices", "one per map index")
@@ -162,7 +170,7 @@ def write_split_files(split: Split, split_dir: Path) -> None:
     """Write split.json and cases.jsonl into `split_dir` (traversals and descriptors are written by their makers)."""
     split_dir = Path(split_dir)
     params = asdict(split.params)
-    doc = {"schema_version": params.pop("schema_version"), **params, "recipe": split.recipe}
+    doc = {"schema_version": params.pop("schema_version"), **params, "recipe": split.recipe}  # measure, odometry nested
     write_json_atomic(split_dir / "split.json", doc)
     lines = [json.dumps(case_to_json(c), allow_nan=False) for c in split.cases]
     write_text_atomic(split_dir / "cases.jsonl", "\n".join(lines) + "\n")

@@ -7,38 +7,56 @@ the map index it localizes the last test keyframe at, or −1. The whole grid in
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
-from topobench_sim.records import Case, SplitParams
+from topobench_sim.records import SplitParams
+
+
+class ImageSource:
+    """Images by stream index, loaded on demand. It holds no paths a mapper could follow into the split."""
+
+    __slots__ = ("_load", "_n")
+
+    def __init__(self, load: Callable[[int], np.ndarray], n: int) -> None:
+        self._load, self._n = load, n
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __call__(self, k: int) -> np.ndarray:
+        if not 0 <= k < self._n:
+            raise IndexError(f"image {k} of {self._n}")
+        return self._load(k)
 
 
 @dataclass(frozen=True)
 class CaseView:
-    """One case as a mapper sees it. The stream is map (N), intermediate (I), test (L) keyframes in order.
+    """One case as a mapper sees it (DESIGN §3): the stream of map (N), intermediate (I) and test (L)
+    keyframes, as descriptors, similarities, images and odometry, and the split's parameters — never
+    ground truth, case type, route distances, the distractor or any pose.
 
-    `sim[k, j]`: similarity of stream keyframe N + k (intermediate or test) to node j < N + I, under
-    the split's reference model. `desc`: the stream's descriptors; `poses`: (x, y, yaw) per stream
-    keyframe; `odometry`: noisy (dx, dy, dyaw) from the previous keyframe of the same traversal
-    (zero at each traversal start); `image(k)` loads stream keyframe k's RGB image on demand.
+    `sim[k, j]`: similarity of stream keyframe N + k (intermediate or test) to node j < N + I, under the
+    mapping model. `desc`: the stream's descriptors. `odometry`: per stream keyframe the noisy motion
+    (dx, dy, dyaw, robot frame) from the previous keyframe of the same traversal under the split's noise
+    model — zero at the map's start and wherever the stream changes traversal (the intermediate's start,
+    or the test's start in the kidnapped variant), continuous from the intermediate stretch into the
+    test. `image_keys`: the sha256 of each keyframe's image, for caches keyed by content. `image(k)`
+    loads stream keyframe k's RGB image.
     """
 
-    case: Case
     params: SplitParams
     n_map: int
     n_inter: int
     n_test: int
     desc: np.ndarray
     sim: np.ndarray
-    poses: np.ndarray
-    s: np.ndarray
     odometry: np.ndarray
-    image_paths: tuple[Path, ...]
-    training: tuple[Path, ...] = ()
-    image_loader: Callable[[Path], np.ndarray] | None = field(default=None, compare=False)
+    image_keys: tuple[str, ...]
+    images: ImageSource = field(compare=False, repr=False)
 
     @property
     def n_prior(self) -> int:
@@ -52,9 +70,27 @@ class CaseView:
 
     def image(self, k: int) -> np.ndarray:
         """RGB image of stream keyframe k."""
-        from topobench_sim.vpr.images import load_rgb
+        return self.images(k)
 
-        return (self.image_loader or load_rgb)(self.image_paths[k])
+    def map_key(self) -> str:
+        """A digest of what the map phase depends on (the map's images and odometry): a stateful
+        mapper may reuse its map phase for every case whose key is equal."""
+        h = hashlib.sha256("\n".join(self.image_keys[: self.n_map]).encode())
+        h.update(np.ascontiguousarray(self.odometry[: self.n_map], dtype=np.float64).tobytes())
+        return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class TrainingData:
+    """Images of traversals that are never evaluated (the split's training worlds), for mappers that
+    learn from appearance (FAB-MAP's vocabulary and Chow-Liu tree); `keys` are their sha256 digests."""
+
+    keys: tuple[str, ...]
+    images: ImageSource = field(compare=False, repr=False)
+
+    def digest(self) -> str:
+        """What a model trained on these images depends on."""
+        return hashlib.sha256("\n".join(self.keys).encode()).hexdigest()
 
 
 @dataclass
@@ -69,7 +105,13 @@ class MapperOutput:
 
 @runtime_checkable
 class Mapper(Protocol):
-    """A mapper under test: a name, a score range for the default τ grid, and one-pass `run`."""
+    """A mapper under test: a name, the range of its score for the default τ grid, and one-pass `run`.
+
+    The score is oriented so that a larger τ never accepts more (DESIGN §3): a mapper whose natural
+    score is an error negates it, and says so in an optional `score_label` (e.g. "−template error").
+    Mappers that learn from images may also define `fit(training: TrainingData | None) -> Mapper`,
+    called once per split before any case (None: the split has no training traversals).
+    """
 
     name: str
     score_range: tuple[float, float]
@@ -77,6 +119,11 @@ class Mapper(Protocol):
     def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:
         """Answer every threshold of `taus` for one case."""
         ...
+
+
+def score_label(mapper: Mapper) -> str:
+    """What a mapper's τ thresholds (its optional `score_label`, else "score"): the curves' axis."""
+    return str(getattr(mapper, "score_label", "score"))
 
 
 def default_taus(mapper: Mapper, n: int = 101) -> np.ndarray:

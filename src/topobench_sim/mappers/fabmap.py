@@ -1,15 +1,24 @@
 """FAB-MAP 2.0-style appearance-only mapping with a bag of binary words (ORB) and a Chow-Liu tree.
 
 Training (on traversals that are not evaluated): ORB features → a vocabulary by sequential
-clustering → word presence per image → Chow-Liu tree over word co-occurrence. Each map keyframe
-is a place; a query's likelihood under a place combines the tree's word dependencies with the
-detector model; the new-place likelihood is the mean over training images; the swept score is the
-posterior of the best map place. Numbers from shared/reference/baselines.md.
+clustering → word presence per image → Chow-Liu tree over word co-occurrence. A split without
+training traversals gets the default codebook shipped as package data (learned once from training
+worlds of the shipped scenes by scripts/make-fabmap-codebook.py). Each map keyframe is a place; a
+query's likelihood under a place combines the tree's word dependencies with the detector model; the
+new-place likelihood is the mean over training images; the prior over places is the previous
+posterior moved by a motion model (the location prior), the new place's prior fixed; the swept score
+is the posterior of the best map place. Numbers from shared/reference/baselines.md.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import hashlib
+import io
+import json
+import zipfile
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
 from typing import Sequence
 
 import cv2
@@ -18,7 +27,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
 
 from topobench_sim.errors import InputError
-from topobench_sim.mappers.base import CaseView, MapperOutput, hold_last
+from topobench_sim.mappers.base import CaseView, MapperOutput, TrainingData, hold_last
 
 _POPCOUNT = np.array([bin(i).count("1") for i in range(256)], np.uint8)
 
@@ -117,16 +126,123 @@ class ChowLiuModel:
 
 
 @dataclass(frozen=True)
+class Codebook:
+    """What FAB-MAP learns from training images: the vocabulary, the Chow-Liu model and the training
+    images' word presence (for the new-place likelihood). `digest` names it in the word cache."""
+
+    vocab: np.ndarray
+    model: ChowLiuModel
+    train_z: np.ndarray
+    digest: str
+
+
+DEFAULT_CODEBOOK = "fabmap-orb-default.npz"  # package data (mappers/data/), with its .json manifest
+TRAIN_IMAGES = 200                           # about this many training images are used
+_CACHE_LIMIT = {"words": 50_000, "codebooks": 4}
+_WORDS: dict[tuple[str, str], np.ndarray] = {}  # (codebook digest, image sha256) → packed word presence
+_CODEBOOKS: dict[tuple[int, str], Codebook] = {}  # (word radius, training digest or "default") → codebook
+
+
+def _remember(cache: dict, key, value, limit: int):
+    """Store `value` under `key`, dropping the oldest entries beyond `limit`; returns `value`."""
+    cache[key] = value
+    while len(cache) > limit:
+        cache.pop(next(iter(cache)))
+    return value
+
+
+def training_pick(n: int, want: int = TRAIN_IMAGES) -> list[int]:
+    """Which of n training images train a codebook: every (n // want)-th, so about `want` of them
+    spread over all traversals."""
+    return list(range(0, n, max(1, n // want)))
+
+
+# ---- the codebook as a file: deterministic bytes, verified on load ---------------------------------------
+
+def _npy(arr: np.ndarray) -> bytes:
+    """One array in .npy format (no pickles)."""
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, np.ascontiguousarray(arr), allow_pickle=False)
+    return buf.getvalue()
+
+
+def codebook_bytes(cb: Codebook, meta: dict) -> bytes:
+    """The codebook as an .npz (a zip of .npy arrays, as np.load reads it) with fixed timestamps and
+    order, so equal codebooks give equal bytes; `meta` (JSON) says how it was made."""
+    arrays = {"vocab": cb.vocab.astype(np.uint8), "p1": cb.model.p1.astype(np.float64),
+              "parent": cb.model.parent.astype(np.int64), "cond": cb.model.cond.astype(np.float64),
+              "train_z": np.packbits(cb.train_z.astype(bool), axis=1),
+              "meta": np.frombuffer(json.dumps(meta, sort_keys=True).encode(), np.uint8)}
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            zf.writestr(info, _npy(arr), compresslevel=9)
+    return buf.getvalue()
+
+
+def codebook_from_bytes(data: bytes, digest: str) -> tuple[Codebook, dict]:
+    """The codebook and its `meta` from codebook_bytes' output."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        meta = json.loads(z["meta"].tobytes().decode())
+        vocab = z["vocab"]
+        model = ChowLiuModel(z["p1"], z["parent"], z["cond"])
+        train_z = np.unpackbits(z["train_z"], axis=1, count=len(vocab)).astype(bool)
+    return Codebook(vocab, model, train_z, digest), meta
+
+
+def default_codebook_path() -> Path:
+    """Where the shipped default codebook lies (package data)."""
+    return Path(str(resources.files("topobench_sim.mappers") / "data" / DEFAULT_CODEBOOK))
+
+
+def load_default_codebook(radius: int) -> Codebook:
+    """The shipped codebook, its sha256 checked against its manifest (.json beside it)."""
+    path = default_codebook_path()
+    manifest = path.with_suffix(".json")
+    fix = "regenerate it: python scripts/make-fabmap-codebook.py"
+    if not path.is_file() or not manifest.is_file():
+        raise InputError(path, "the default FAB-MAP codebook is missing", fix)
+    data = path.read_bytes()
+    sha = hashlib.sha256(data).hexdigest()
+    if json.loads(manifest.read_text()).get("sha256") != sha:
+        raise InputError(path, "the default FAB-MAP codebook does not match its manifest's sha256", fix)
+    cb, meta = codebook_from_bytes(data, f"default-{sha[:16]}")
+    if meta.get("radius") != radius:
+        raise InputError(path, f"the default codebook has word radius {meta.get('radius')}, not {radius}",
+                         "use radius 70, or train on the split's own training traversals")
+    return cb
+
+
+# ---- the mapper ----------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
 class FabMap:
-    """The FAB-MAP baseline; `training` images come from the split's training traversals."""
+    """The FAB-MAP baseline; `fit` learns its codebook from the split's training images (the shipped
+    default codebook when the split has none).
+
+    Location prior (`motion`, weights of moving −2…+3 places from the previous keyframe's place,
+    within the map or within the intermediate stretch): the prior over places for a test keyframe is
+    the previous posterior moved by it, the previous new-place mass spread evenly, all scaled to
+    1 − p_new; the new place keeps prior p_new. The first keyframe of the stream after the map starts
+    flat; in the loop variant the belief runs through the intermediate keyframes (each compared with
+    the places before it; its new-place mass is its own node). `motion=()` is a flat prior at every
+    keyframe.
+    """
 
     p_z_e: float = 0.39
     p_z_not_e: float = 0.005
     p_new: float = 0.9
     radius: int = 70
+    motion: tuple[float, ...] = (0.05, 0.1, 0.3, 0.4, 0.1, 0.05)
     name: str = "fabmap"
     score_range: tuple[float, float] = (0.0, 1.0)
-    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+    score_label: str = "posterior of the best place"
+    codebook: Codebook | None = field(default=None, compare=False, repr=False)
+
+    MOTION_FROM = -2  # the place offset of motion[0]
 
     def train(self, images: Sequence[np.ndarray]) -> tuple[np.ndarray, ChowLiuModel, np.ndarray]:
         """Vocabulary, Chow-Liu model and the training images' word presence."""
@@ -140,21 +256,23 @@ class FabMap:
         z = np.array([word_presence(f, vocab) for f in feats])
         return vocab, ChowLiuModel.fit(z), z
 
-    def _model(self, view: CaseView):
-        key = tuple(view.training)
-        if key not in self._cache:
-            if not view.training:
-                raise InputError(view.case.id, "FAB-MAP needs training traversals (split.json recipe 'training')",
-                                 "generate the split with topobench generate, or leave fabmap out")
-            from topobench_sim.io.traversal import read_frames
-            from topobench_sim.vpr.images import load_rgb
+    def learn(self, training: TrainingData) -> Codebook:
+        """A codebook from about TRAIN_IMAGES of the training images (the path both `fit` and
+        scripts/make-fabmap-codebook.py take)."""
+        vocab, model, z = self.train([training.images(k) for k in training_pick(len(training.images))])
+        return Codebook(vocab, model, z, f"{self.radius}-{training.digest()[:16]}")
 
-            imgs = []
-            for t in view.training:
-                frames = read_frames(t / "frames.csv")
-                imgs += [load_rgb(t / f.image) for f in frames[:: max(1, len(frames) // 60)]]
-            self._cache[key] = self.train(imgs)
-        return self._cache[key]
+    def fit(self, training: TrainingData | None) -> "FabMap":
+        """This mapper with a codebook: learned from the split's training images (cached by their
+        digest), or the shipped default when there are none."""
+        if training is None or len(training.images) == 0:
+            key = (self.radius, "default")
+            cb = _CODEBOOKS.get(key) or _remember(_CODEBOOKS, key, load_default_codebook(self.radius),
+                                                  _CACHE_LIMIT["codebooks"])
+        else:
+            key = (self.radius, training.digest())
+            cb = _CODEBOOKS.get(key) or _remember(_CODEBOOKS, key, self.learn(training), _CACHE_LIMIT["codebooks"])
+        return replace(self, codebook=cb)
 
     def log_likelihoods(self, model: ChowLiuModel, query: np.ndarray, places: np.ndarray) -> np.ndarray:
         """log p(Z | L) of one query (V,) under each place (P, V) of observed word presence.
@@ -187,33 +305,77 @@ class FabMap:
         v0 = np.log(a * e0 + b * (1 - e0))
         return np.asarray(places, np.float64) @ (v1 - v0) + v0.sum()
 
-    def posteriors(self, model: ChowLiuModel, train_z: np.ndarray, query: np.ndarray, places: np.ndarray) -> np.ndarray:
-        """Posterior over [new place, place 0, …, place P−1], smoothed 0.99·p + 0.01/(P+1)."""
+    def new_place_log_likelihood(self, model: ChowLiuModel, train_z: np.ndarray, query: np.ndarray) -> float:
+        """log p(Z | new place): the likelihood averaged over the training images (FAB-MAP 2)."""
+        ll = self.log_likelihoods(model, query, train_z)
+        return float(np.logaddexp.reduce(ll) - np.log(len(ll)))
+
+    def posteriors(self, model: ChowLiuModel, train_z: np.ndarray, query: np.ndarray, places: np.ndarray,
+                   prior: np.ndarray | None = None) -> np.ndarray:
+        """Posterior over [new place, place 0, …, place P−1], smoothed 0.99·p + 0.01/(P+1). `prior`:
+        over the places, summing to one (flat when None); the new place's prior is p_new."""
         ll = self.log_likelihoods(model, query, places)
-        ll_new = self.log_likelihoods(model, query, train_z)
-        ll_new = np.logaddexp.reduce(ll_new) - np.log(len(ll_new))
-        logp = np.r_[np.log(self.p_new) + ll_new, np.log((1 - self.p_new) / len(places)) + ll]
+        ll_new = self.new_place_log_likelihood(model, train_z, query)
+        n = len(places)
+        log_prior = np.full(n, -np.log(n)) if prior is None else np.log(np.maximum(prior, 1e-300))
+        logp = np.r_[np.log(self.p_new) + ll_new, np.log(1 - self.p_new) + log_prior + ll]
         post = np.exp(logp - np.logaddexp.reduce(logp))
         return 0.99 * post + 0.01 / len(post)
 
-    def _words(self, view: CaseView, vocab: np.ndarray) -> np.ndarray:
-        cache = self._cache.setdefault(("words", vocab.tobytes()[:64], len(vocab)), {})
-        out = []
-        for k, path in enumerate(view.image_paths):
-            if path not in cache:
-                cache[path] = word_presence(orb_features(view.image(k)), vocab)
-            out.append(cache[path])
-        return np.array(out)
+    def location_prior(self, post: np.ndarray, n_map: int) -> np.ndarray:
+        """The prior over the places of `post` ([new, places…], the previous keyframe's posterior) for
+        the next keyframe: each place's mass moved by `motion` within its own stretch (map, or
+        intermediate); the new-place mass, and what moved past the end of a stretch (an unmapped place),
+        spread evenly; sums to one. Flat when `motion` is empty."""
+        places = post[1:]
+        n = len(places)
+        if not self.motion:
+            return np.full(n, 1.0 / n)
+        moved = np.zeros(n)
+        for lo, hi in ((0, min(n_map, n)), (n_map, n)):
+            seg = places[lo:hi]
+            for k, w in enumerate(self.motion):
+                off = self.MOTION_FROM + k
+                src = seg[max(0, -off): max(0, len(seg) - max(0, off))]
+                moved[lo + max(0, off): lo + max(0, off) + len(src)] += w * src
+        lost = places.sum() - moved.sum()  # moved past the end of its stretch: somewhere not mapped
+        prior = moved + (post[0] + lost) / n
+        return prior / prior.sum()
 
-    def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:  # noqa: D102
-        vocab, model, train_z = self._model(view)
-        words = self._words(view, vocab)
-        places = words[: view.n_prior]
+    def _words(self, view: CaseView, cb: Codebook) -> np.ndarray:
+        """Word presence of every stream keyframe, cached by (codebook, image content)."""
+        out = []
+        for k, key in enumerate(view.image_keys):
+            packed = _WORDS.get((cb.digest, key))
+            if packed is None:
+                packed = _remember(_WORDS, (cb.digest, key),
+                                   np.packbits(word_presence(orb_features(view.image(k)), cb.vocab)),
+                                   _CACHE_LIMIT["words"])
+            out.append(np.unpackbits(packed, count=len(cb.vocab)).astype(bool))
+        return np.array(out).reshape(len(out), len(cb.vocab))
+
+    def _trace(self, view: CaseView) -> tuple[np.ndarray, np.ndarray]:
+        """Per test keyframe: the best place and its posterior."""
+        if self.codebook is None:
+            raise InputError("fabmap", "FAB-MAP has no codebook", "call fit() first (with None for the default)")
+        cb = self.codebook
+        words = self._words(view, cb)
+        n_map, n_inter = view.n_map, view.n_inter
+        post: np.ndarray | None = None
         best, score = [], []
-        for k in range(view.n_test):
-            post = self.posteriors(model, train_z, words[view.n_prior + k], places)
+        for row in range(n_inter + view.n_test):
+            n_places = n_map + min(row, n_inter)  # an intermediate keyframe is compared with the places before it
+            prior = None if post is None else self.location_prior(post, n_map)
+            post = self.posteriors(cb.model, cb.train_z, words[n_map + row], words[:n_places], prior)
+            if row < n_inter:  # the keyframe joins the map: its new-place mass is its own node
+                post = np.r_[0.0, post[1:], post[0]]
+                continue
             j = int(np.argmax(post[1:]))
             best.append(j)
             score.append(post[1 + j])
-        per_frame = hold_last(np.array(score)[None, :] >= taus[:, None], np.array(best))
+        return np.array(best, np.int64), np.array(score)
+
+    def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:  # noqa: D102
+        best, score = self._trace(view)
+        per_frame = hold_last(score[None, :] >= taus[:, None], best)
         return MapperOutput(per_frame[:, -1], per_frame)

@@ -4,6 +4,7 @@ belief update (PBU). Parameters: shared/reference/baselines.md, defaults from th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Iterator
 
 import numpy as np
 
@@ -17,6 +18,7 @@ class GreedyMatching:
 
     name: str = "gm"
     score_range: tuple[float, float] = (0.0, 1.0)
+    score_label: str = "best similarity"
 
     def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:  # noqa: D102
         sim = view.test_sim
@@ -54,6 +56,11 @@ class SequenceMatching:
     name: str = "sm-med"
     score_range: tuple[float, float] = (0.0, 1.0)
 
+    @property
+    def score_label(self) -> str:
+        """What τ thresholds under this rule (the curves' axis)."""
+        return "median window similarity" if self.rule == "median" else "window similarity (all ≥ τ)"
+
     def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:  # noqa: D102
         win = _windows(view, self.h)
         if self.rule == "median":
@@ -75,43 +82,98 @@ class SequenceMatching:
         return MapperOutput(per_frame[:, -1], per_frame)
 
 
+def _segment_bounds(n_map: int, n_exist: int, w_u: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each existing node j: [lo, hi) of the nodes within w_u of it in index *and in the same
+    traversal* (map nodes 0…N−1, intermediate nodes N…n_exist−1), which the transition calls near."""
+    j = np.arange(n_exist)
+    start = np.where(j < n_map, 0, n_map)
+    end = np.where(j < n_map, min(n_map, n_exist), n_exist)
+    return np.maximum(j - w_u, start), np.minimum(j + w_u + 1, end)
+
+
 @dataclass(frozen=True)
 class BeliefUpdate:
-    """PBU: a belief over the nodes. Transition weight α within w_u nodes, β beyond; likelihood a
-    softmax of sharpness κ over similarities; emit the most probable node when its posterior ≥ η and
-    its similarity is above τ. The belief runs through the intermediate keyframes too (loop variant)."""
+    """PBU: a belief over the nodes and one more state, "a place my map does not have" (new).
+
+    Nodes are the map keyframes and, in the loop variant, the intermediate keyframes, each of which
+    exists from the step it is seen on (the belief never spreads over keyframes still to come).
+    Transition (a Markov chain, rows sum to one): a node keeps 1 − p_leave and spreads it with weight
+    α over the 2·w_u + 1 slots around it in its own traversal (map, or intermediate stretch) and β
+    over every other node; a slot with no node (past the end of the map, or ahead of the newest
+    intermediate keyframe: the robot moving on into places it has not mapped) sends its share to
+    new, and so does p_leave. New keeps 1 − p_return and gives p_return uniformly to every existing
+    node (a re-localisation after an unmapped stretch: the only way the belief can jump far). Likelihood: a
+    softmax of sharpness κ over the similarities, new scoring s_new (what an unmapped place is
+    expected to reach). After each test keyframe the most probable state decides, when its posterior
+    is ≥ η: a node is accepted if its similarity is above τ; new sets the localization to −1 ("not
+    mapped"); otherwise the previous localization stands. The belief runs through the intermediate
+    keyframes too, but only test keyframes decide.
+    """
 
     alpha: float = 1.0
     beta: float = 1e-6
     w_u: int = 7
     kappa: float = 15.0
     eta: float = 0.3
+    s_new: float = 0.35     # the split scale's τ_a; measured: docs/baselines.md "PBU's new-place state"
+    p_leave: float = 0.01
+    p_return: float = 0.1
     name: str = "pbu"
     score_range: tuple[float, float] = (0.0, 1.0)
+    score_label: str = "similarity of the believed node"
 
-    def _predict(self, b: np.ndarray) -> np.ndarray:
-        c = np.r_[0.0, np.cumsum(b)]
-        n = len(b)
-        lo = np.clip(np.arange(n) - self.w_u, 0, n)
-        hi = np.clip(np.arange(n) + self.w_u + 1, 0, n)
+    def predict(self, b: np.ndarray, n_map: int) -> np.ndarray:
+        """One transition of the belief (existing nodes, then new as its last entry)."""
+        nodes, new = b[:-1], b[-1]
+        n = len(nodes)
+        lo, hi = _segment_bounds(n_map, n, self.w_u)
+        n_near = hi - lo
+        slots = 2 * self.w_u + 1
+        z = self.alpha * slots + self.beta * (n - n_near)  # each source node's total outgoing weight
+        c = np.r_[0.0, np.cumsum(nodes / z)]
         near = c[hi] - c[lo]
-        out = self.alpha * near + self.beta * (c[-1] - near)
-        return out / out.sum()
+        moved = self.alpha * near + self.beta * (c[-1] - near)
+        off_map = self.alpha * (slots - n_near) / z        # neighbours not in the map: a new place
+        out = np.empty_like(b)
+        out[:-1] = (1 - self.p_leave) * moved + self.p_return * new / n
+        out[-1] = np.sum(nodes * (self.p_leave + (1 - self.p_leave) * off_map)) + (1 - self.p_return) * new
+        return out
+
+    def _likelihood(self, q: np.ndarray) -> np.ndarray:
+        """Softmax likelihood of the existing nodes' similarities `q` and of new (scoring s_new)."""
+        s = np.r_[q, self.s_new]
+        return np.exp(self.kappa * (s - s.max()))
+
+    def beliefs(self, view: CaseView) -> Iterator[np.ndarray]:
+        """The belief after each intermediate and test keyframe: over the nodes that exist by then
+        (map, then intermediate keyframes up to the current one), with new as the last entry."""
+        n_map, n_inter = view.n_map, view.n_inter
+        n0 = n_map + (1 if n_inter else 0)
+        b = np.full(n0 + 1, 1.0 / (n0 + 1))
+        for row, q in enumerate(view.sim):
+            n_exist = n_map + min(row + 1, n_inter)
+            if len(b) - 1 < n_exist:  # an intermediate keyframe joins the map: a node with no belief yet
+                b = np.r_[b[:-1], np.zeros(n_exist - (len(b) - 1)), b[-1]]
+            b = self.predict(b, n_map) * self._likelihood(q[:n_exist])
+            b /= b.sum()
+            yield b
+
+    def _trace(self, view: CaseView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per test keyframe: the most probable state (−1 for new), its posterior, its similarity."""
+        best, post, sim = [], [], []
+        for row, b in enumerate(self.beliefs(view)):
+            if row < view.n_inter:
+                continue
+            j = int(np.argmax(b))
+            is_new = j == len(b) - 1
+            best.append(-1 if is_new else j)
+            post.append(b[j])
+            sim.append(-np.inf if is_new else view.sim[row, j])
+        return np.array(best, np.int64), np.array(post), np.array(sim)
 
     def run(self, view: CaseView, taus: np.ndarray) -> MapperOutput:  # noqa: D102
-        n_nodes = view.n_prior
-        b = np.full(n_nodes, 1.0 / n_nodes)
-        best, post_best, sim_best = [], [], []
-        for row, q in enumerate(view.sim):
-            b = self._predict(b)
-            lik = np.exp(self.kappa * (q - q.max()))
-            b = b * lik / np.sum(b * lik)
-            if row >= view.n_inter:
-                j = int(np.argmax(b))
-                best.append(j)
-                post_best.append(b[j])
-                sim_best.append(q[j])
-        best, post_best, sim_best = np.array(best), np.array(post_best), np.array(sim_best)
-        accept = (post_best[None, :] >= self.eta) & (sim_best[None, :] > taus[:, None])
-        per_frame = hold_last(accept, best)
+        best, post, sim = self._trace(view)
+        sure = post >= self.eta
+        decide = sure[None, :] & ((best < 0)[None, :] | (sim[None, :] > taus[:, None]))
+        per_frame = hold_last(decide, best)
         return MapperOutput(per_frame[:, -1], per_frame)

@@ -8,7 +8,6 @@ from typing import Protocol
 
 import numpy as np
 
-from topobench_sim.errors import InputError
 from topobench_sim.records import Intrinsics
 from topobench_sim.world.recipe import CameraSpec
 
@@ -35,16 +34,3 @@ class Renderer(Protocol):
     def render(self, poses: np.ndarray) -> list[np.ndarray]:
         """RGB uint8 images for (n, 4) poses (x, y, z, yaw) in the world's z-up frame."""
         ...
-
-
-def get_renderer(backend: str, world, condition, camera: CameraModel):
-    """A renderer by backend name: 'pyrender' (default, EGL offscreen) or 'habitat' (if installed)."""
-    if backend == "pyrender":
-        from topobench_sim.render.pyrender_backend import PyrenderRenderer
-
-        return PyrenderRenderer(world, condition, camera)
-    if backend == "habitat":
-        from topobench_sim.render.habitat_backend import HabitatRenderer
-
-        return HabitatRenderer(world, condition, camera)
-    raise InputError(backend, "unknown renderer", "use pyrender or habitat")

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 import cv2
@@ -13,25 +11,13 @@ from topobench_sim import __version__
 from topobench_sim.io.atomic import staged_dir
 from topobench_sim.io.traversal import write_traversal
 from topobench_sim.records import Frame, Traversal, TraversalMeta
-from topobench_sim.render.base import camera_model, get_renderer
-from topobench_sim.routes.plan import OdometryNoise, Route, noisy_odometry
+from topobench_sim.render.backends import get_renderer
+from topobench_sim.render.base import camera_model
+from topobench_sim.routes.plan import Route
 from topobench_sim.world.build import World
 from topobench_sim.world.conditions import Condition
 
 SPEED = 0.6  # m/s: timestamps are travelled distance over a walking robot's speed
-ODOMETRY_HEADER = ("index", "dx", "dy", "dyaw")
-
-
-def odometry_csv_text(steps: np.ndarray) -> str:
-    """odometry.csv: per keyframe the noisy motion (robot frame) since the previous keyframe."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(ODOMETRY_HEADER)
-    for i, (dx, dy, dyaw) in enumerate(steps):
-        w.writerow([i, repr(float(dx)), repr(float(dy)), repr(float(dyaw))])
-    return buf.getvalue()
-
-
 def render_route(world: World, route: Route, condition: Condition, backend: str = "pyrender",
                  progress: bool = False, chunk: int = 16) -> list[np.ndarray]:
     """RGB images of every keyframe of a route."""
@@ -50,9 +36,10 @@ def render_route(world: World, route: Route, condition: Condition, backend: str 
 
 
 def write_rendered_traversal(world: World, route: Route, condition: Condition, out: Path, *, name: str | None = None,
-                             backend: str = "pyrender", noise: OdometryNoise = OdometryNoise(), seed: int = 0,
-                             force: bool = False, progress: bool = False) -> Path:
-    """Render and write `out/` = frames.csv, images/, meta.json, odometry.csv; returns `out`."""
+                             backend: str = "pyrender", seed: int = 0, force: bool = False,
+                             progress: bool = False) -> Path:
+    """Render and write `out/` = frames.csv, images/, meta.json; returns `out`. (Odometry is not stored:
+    every split derives it from the poses with its own noise model, for synthetic and real data alike.)"""
     out = Path(out)
     images = render_route(world, route, condition, backend, progress)
     cam = camera_model(world.recipe.camera)
@@ -68,6 +55,16 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
             ok, png = cv2.imencode(".png", img[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 3])
             (tmp / fr.image).write_bytes(png.tobytes())
         write_traversal(Traversal(name or out.name, meta, frames), tmp)
-        (tmp / "odometry.csv").write_text(odometry_csv_text(noisy_odometry(route.xy, route.yaw, noise, seed)),
-                                          encoding="utf-8")
     return out
+
+
+def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *, backend: str = "pyrender",
+                     force: bool = False, progress: bool = True) -> Route:
+    """`topobench world render`: build the recipe's world, plan the route and write the traversal; returns the route."""
+    from topobench_sim.routes.plan import plan_route
+    from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+
+    world = build_world(load_recipe(recipe_path))
+    route = plan_route(world, GeodesicOracle(world.free), spec)
+    write_rendered_traversal(world, route, condition, out, backend=backend, force=force, progress=progress)
+    return route

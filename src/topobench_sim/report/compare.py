@@ -11,8 +11,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from topobench_sim.io.results import read_results
-from topobench_sim.records import CASE_TYPES
+from topobench_sim.io.results import load_predictions, read_results
 from topobench_sim.scoring.success import prediction_success
 
 
@@ -26,22 +25,11 @@ def merged_mappers(runs: Sequence[Path]) -> dict[str, dict]:
     return out
 
 
-def summaries_from_docs(docs: dict[str, dict]):
-    """Rebuild score summaries (for the curves) from results.json documents."""
-    from topobench_sim.scoring.operating_points import OperatingPoint
-    from topobench_sim.scoring.rates import figures
-    from topobench_sim.scoring.summary import ScoreSummary, SweepRow
+def summaries_from_docs(docs: dict[str, dict]) -> dict:
+    """The score summaries (for the curves) of results.json mapper documents."""
+    from topobench_sim.scoring.summary import ScoreSummary
 
-    def fig(d):
-        return None if d is None else figures([d["types"][t]["k"] for t in CASE_TYPES], [d["types"][t]["n"] for t in CASE_TYPES])
-
-    out = {}
-    for name, doc in docs.items():
-        sweep = tuple(SweepRow(r["tau"], fig(r["val"]), fig(r["test"])) for r in doc["sweep"])
-        ops = {k: OperatingPoint(k, v["tau"], v["in_tolerance"], fig(v["val"]), fig(v["test"]), v["note"])
-               for k, v in doc["operating_points"].items()}
-        out[name] = ScoreSummary(ops["bla_max"].test if "bla_max" in ops else None, doc.get("headline", ""), sweep, ops)
-    return out
+    return {name: ScoreSummary.from_json(doc) for name, doc in docs.items()}
 
 
 def _thumb(path: Path, width: int = 160) -> np.ndarray:
@@ -54,30 +42,27 @@ def _thumb(path: Path, width: int = 160) -> np.ndarray:
 def worst_failures(run: Path, mapper: str, n: int = 6, op: str = "bla_max") -> list[dict]:
     """Failed test cases ranked by how wrong they were: a false accept of a novel place by its
     similarity, a wrong revisit by the route distance of the chosen node from the truth."""
-    from topobench_sim.evaluate import SplitData
+    from topobench_sim.running import split_datas
 
     res = read_results(run)
     tau = res.mappers[mapper]["operating_points"][op]["tau"]
     if tau is None:
         return []
-    z = np.load(Path(run) / "predictions" / f"{mapper}.npz")
-    ti = int(np.argmin(np.abs(z["taus"] - tau)))
-    pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
+    pred = load_predictions(run, mapper).at(tau)
     found = []
-    for sp in res.params["splits"]:
-        data = SplitData(Path(sp))
+    for data in split_datas([Path(p) for p in res.params["splits"]], res.params["model"], progress=False):
         for c in data.split.cases:
             p = int(pred[c.id])
-            if c.role != "test" or prediction_success(p, c.route_to_gt, data.split.params.d):
+            if c.role != "test" or prediction_success(p, c, data.split.params.d):
                 continue
-            view = data.view(c)
+            view, paths = data.view(c), data.image_paths(c)
             if c.is_revisit:
                 badness = 1e3 if p < 0 else float(c.route_to_gt[p])
             else:
                 badness = float(view.test_sim[-1, p])
             found.append({"case": c.id, "type": c.type, "pred": p, "badness": badness,
-                          "test": view.image_paths[-1], "chosen": view.image_paths[p] if p >= 0 else None,
-                          "true": view.image_paths[c.gt[-1][0]] if c.gt[-1] else None})
+                          "test": paths[-1], "chosen": paths[p] if p >= 0 else None,
+                          "true": paths[c.gt[-1][0]] if c.gt[-1] else None})
     found.sort(key=lambda f: -f["badness"])
     return found[:n]
 
@@ -127,3 +112,31 @@ img{{max-width:100%}} h3{{margin-bottom:4px}}</style></head><body>
 <h1>{html.escape(title)}</h1><h2>Table II</h2>{table}{notes}<h2>Curves</h2>{img(curves)}
 <h2>Worst failures at BLA_max</h2>{fails}</body></html>
 """
+
+
+def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim report", worst: int = 4,
+                 force: bool = False) -> tuple[str, int]:
+    """The report folder of one or more runs: table.md, table.tex, curves.png, a failure strip per
+    mapper and index.html with all of them; returns (the Markdown table, the number of strips)."""
+    from topobench_sim.io.atomic import staged_dir
+    from topobench_sim.report.curves import curves_png
+    from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
+
+    docs = merged_mappers(runs)
+    table = table_ii_markdown(docs)
+    with staged_dir(out, force) as tmp:
+        (tmp / "table.md").write_text(table, encoding="utf-8")
+        (tmp / "table.tex").write_text(table_ii_latex(docs), encoding="utf-8")
+        curves_png(summaries_from_docs(docs), {k: d.get("score_range") for k, d in docs.items()}, tmp / "curves.png",
+                   {k: d.get("score_label") for k, d in docs.items()})
+        strips = []
+        for run in runs:
+            for name, doc in merged_mappers([run]).items():
+                if "predictions" in doc.get("params", {}):
+                    continue
+                label = name if len(runs) == 1 else f"{name}@{Path(run).name}"
+                strip = failure_strip(worst_failures(run, name, worst), tmp / f"failures-{label}.png")
+                if strip is not None:
+                    strips.append((label, strip))
+        (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips), encoding="utf-8")
+    return table, len(strips)

@@ -10,9 +10,12 @@ from topobench_sim.records import CASE_TYPES
 from topobench_sim.report.plots import _pyplot
 
 
-def curves_png(summaries: dict, ranges: dict, path: Path) -> None:
+def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = None) -> None:
     """Four panels (A+P, P.O., A.O., BLA) of test figures against τ; each mapper's τ is drawn as the
-    fraction of its declared score range so that mappers with different scales share an axis."""
+    fraction of its declared score range so that mappers with different scales share an axis, from
+    the most permissive threshold (0) to the strictest (1): every score is oriented so that a larger
+    τ never accepts more. `labels` names what each mapper's τ thresholds."""
+    labels = labels or {}
     plt = _pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharey=True)
     for m, (name, summary) in enumerate(summaries.items()):
@@ -26,18 +29,18 @@ def curves_png(summaries: dict, ranges: dict, path: Path) -> None:
                 y = [np.nan if r.test.bla is None else r.test.bla for r in summary.sweep]
             else:
                 y = [np.nan if r.test.rates[t].rate is None else r.test.rates[t].rate for r in summary.sweep]
-            ax.plot(x, y, color=f"C{m}", lw=1.5, label=name)
+            ax.plot(x, y, color=f"C{m}", lw=1.5, label=f"{name} ({labels[name]})" if labels.get(name) else name)
         op = summary.operating_points.get("bla_max")
         if op is not None and op.tau is not None:
             axes[3].plot([(op.tau - lo) / ((hi - lo) or 1.0)], [op.test.bla if op.test.bla is not None else np.nan],
                          "o", color=f"C{m}", ms=5)
     for ax, t in zip(axes, CASE_TYPES + ("BLA",)):
         ax.set_title(f"L_{t}" if t != "BLA" else "BLA (● = BLA_max)")
-        ax.set_xlabel("τ (fraction of the mapper's range)")
+        ax.set_xlabel("τ: fraction of the mapper's range (permissive → strict)")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("test accuracy")
-    axes[3].legend(fontsize=8, loc="best")
+    axes[3].legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)

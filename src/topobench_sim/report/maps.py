@@ -22,10 +22,13 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
               extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
     twins = {t.target: t for t in world.recipe.twins}
     sources = {t.source for t in world.recipe.twins}
+    unmapped = set(world.unmapped_regions())
     for r in world.plan.regions:
         colour = "tab:red" if r.id in twins else "tab:blue" if r.id in sources else "none"
         ax.add_patch(Rectangle((r.x0, r.y0), r.width, r.depth, fill=colour != "none", alpha=0.12,
                                facecolor=colour if colour != "none" else None, edgecolor="0.55", lw=0.6))
+        if r.id in unmapped:  # the wing that mapping traversals never enter
+            ax.add_patch(Rectangle((r.x0, r.y0), r.width, r.depth, fill=False, hatch="//", edgecolor="0.6", lw=0))
         ax.text(*r.center, r.id, ha="center", va="center", fontsize=6, color="0.25")
     for b in world.structure:
         if b.center[2] > 0.5 and b.center[2] < 2.0:
@@ -48,9 +51,38 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
     ax.set_xlim(0, sx)
     ax.set_ylim(0, sy)
     ax.set_aspect("equal")
-    ax.set_title(f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed})", fontsize=9)
+    wing = ", hatched: unmapped wing" if unmapped else ""
+    ax.set_title(f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed}{wing})", fontsize=9)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)
+
+
+def write_world_folder(world, out: Path, force: bool = False) -> Path:
+    """`topobench world build`'s folder: world.glb (for other renderers), world.json (the summary) and map.png."""
+    from topobench_sim.io.atomic import dumps_json, staged_dir
+    from topobench_sim.world import world_summary
+    from topobench_sim.world.export import export_glb
+
+    with staged_dir(out, force) as tmp:
+        export_glb(world, tmp / "world.glb")
+        (tmp / "world.json").write_text(dumps_json(world_summary(world)), encoding="utf-8")
+        world_map(world, tmp / "map.png")
+    return Path(out)
+
+
+def preview_map(recipe_path: Path, spec, out: Path, force: bool = False) -> Path:
+    """`topobench world preview`: the recipe's world map, with the route `spec` plans when given."""
+    from topobench_sim.io.atomic import refuse_overwrite
+    from topobench_sim.routes import plan_route
+    from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+
+    refuse_overwrite(out, force)
+    world = build_world(load_recipe(recipe_path))
+    routes = []
+    if spec is not None:
+        routes.append((",".join(spec.waypoints), plan_route(world, GeodesicOracle(world.free), spec).xy))
+    world_map(world, out, routes)
+    return Path(out)

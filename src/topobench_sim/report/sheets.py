@@ -11,8 +11,12 @@ from topobench_sim.io.traversal import read_traversal
 from topobench_sim.vpr.images import load_rgb
 
 
-def contact_sheet(traversal_dir: Path, out: Path, n: int = 12, columns: int = 4, width: int = 240) -> Path:
+def contact_sheet(traversal_dir: Path, out: Path, n: int = 12, columns: int = 4, width: int = 240,
+                  force: bool = False) -> Path:
     """Write a PNG of `n` evenly spaced frames of a traversal, each labelled with index and travelled distance."""
+    from topobench_sim.io.atomic import refuse_overwrite
+
+    refuse_overwrite(out, force)
     trav = read_traversal(traversal_dir)
     picks = np.unique(np.linspace(0, len(trav.frames) - 1, min(n, len(trav.frames))).round().astype(int))
     tiles = []

@@ -71,16 +71,85 @@ def ratio_histograms(splits: dict[str, Sequence[Case]], path: Path) -> None:
     plt.close(fig)
 
 
+def _band(lo: float, hi: float | None) -> str:
+    return f"[{lo:g}, {hi:g}]" if hi is not None else f"≥ {lo:g}"
+
+
+def windows_table(report: dict) -> str:
+    """How many candidate windows ended where: kept as a type, or not a case and why (DESIGN §3)."""
+    kinds = report.get("kinds", {})
+    rows = [[k, str(v)] for k, v in report.get("windows", {}).items()]
+    head = (", ".join(f"{k} {v}" for k, v in kinds.items()) + "\n\n") if kinds else ""
+    return head + _md(["outcome", "windows"], rows)
+
+
 def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
-    """Achieved vs target counts, the rounds that were needed, and the ratio distribution."""
-    rows = [[t, str(report["target"][t]), str(report["achieved"][t]), f"{report['bands'][t][0]:g}–{report['bands'][t][1]:g}"]
-            for t in CASE_TYPES]
+    """Achieved vs target counts per role, the rounds that were needed, every judged window by outcome,
+    and the ratio distribution."""
+    by_role = report.get("by_role", {})
+    rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
+             " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
+             _band(*report["bands"][t])] for t in CASE_TYPES]
     rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), ", ".join(r["conditions"]), str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["kept"].items())] for r in report["rounds"]]
-    measured = ", ".join(f"{k}: {v}" for k, v in report["measured"].items())
-    return (f"# Generation of {name}\n\n" + _md(["type", "target", "achieved", "band"], rows)
-            + f"\n\nIn band: {report['in_band']:.0%} of kept cases. Variants: "
+    return (f"# Generation of {name}\n\n" + _md(["type", "target", "achieved", "val / test", "band"], rows)
+            + f"\n\nRoles per {report.get('role_unit', 'environment')}. Variants: "
             + ", ".join(f"{k} {v}" for k, v in report["by_variant"].items())
-            + f".\n\nCandidates measured: {measured}.\n\n## Rounds\n\n"
-            + _md(["round", "twins", "worlds", "test conditions", "candidates", "in band", "kept"], rounds)
+            + ".\n\n## Windows judged (every round)\n\n" + windows_table(report) + "\n\n## Rounds\n\n"
+            + _md(["round", "twins", "worlds", "test conditions", "windows", "eligible", "kept"], rounds)
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n")
+
+
+def agreement_markdown(confusion: np.ndarray, typing_model: str, other_model: str) -> str:
+    """The type confusion of a split under a second model, and the share of cases whose type holds."""
+    from topobench_sim.ambiguity.rederive import AGREEMENT_COLUMNS
+
+    rows = [[t] + [str(int(v)) for v in confusion[i]] + [f"{confusion[i, i] / max(1, confusion[i].sum()):.0%}"]
+            for i, t in enumerate(CASE_TYPES)]
+    held = int(np.trace(confusion[:, :3]))
+    total = int(confusion.sum())
+    return (f"Typed with `{typing_model}` (rows), re-typed with `{other_model}` (columns):\n\n"
+            + _md(["type"] + list(AGREEMENT_COLUMNS) + ["holds"], rows)
+            + f"\n\nThe type holds for {held} of {total} cases ({held / max(1, total):.0%}).")
+
+
+def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progress: bool = True) -> tuple[str, dict]:
+    """The statistics page of one or more splits: cases per environment and type, the measured
+    ambiguity, every judged window by outcome (from each split's generation report), and with
+    `agreement` the type confusion under that second model. Returns (Markdown, cases per split name)."""
+    from topobench_sim.io.generation_report import read_generation_report
+    from topobench_sim.io.split import read_split
+
+    splits = [(Path(p), read_split(p)) for p in split_dirs]
+    table = dataset_table([(s.params.name, s.recipe.get("setting", "indoor"), s.cases) for _, s in splits])
+    text = f"## Cases\n\n{table}\n\n## Measured ambiguity\n\n{ratio_table([c for _, s in splits for c in s.cases])}\n"
+    for path, s in splits:
+        rep = read_generation_report(path)
+        if rep is not None:
+            text += f"\n## Windows of {s.params.name}\n\n{windows_table(rep.to_json())}\n"
+    if agreement is not None:
+        from topobench_sim.ambiguity.rederive import type_confusion
+        from topobench_sim.io.descriptors import read_descriptors
+        from topobench_sim.io.split_view import case_traversals, traversal_poses
+        from topobench_sim.vpr.split_models import prepare_split_model
+
+        for path, s in splits:
+            model_id, root = prepare_split_model(path, agreement, progress)
+            names = case_traversals(s)
+            desc = {n: read_descriptors(root, model_id, n)[0] for n in names}
+            conf = type_confusion(s.cases, traversal_poses(path, names), desc, s.params.measure)
+            text += f"\n## Type agreement of {s.params.name}\n\n{agreement_markdown(conf, s.params.model, model_id)}\n"
+    return text, {s.params.name: s.cases for _, s in splits}
+
+
+def write_stats(split_dirs: Sequence[Path], out: Path | None, agreement: str | None = None, force: bool = False,
+                progress: bool = True) -> str:
+    """The statistics page (see `split_stats`), and with `out` a folder with stats.md and ratios.png."""
+    text, cases = split_stats(split_dirs, agreement, progress)
+    if out is not None:
+        from topobench_sim.io.atomic import staged_dir
+
+        with staged_dir(out, force) as tmp:
+            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n", encoding="utf-8")
+            ratio_histograms(cases, tmp / "ratios.png")
+    return text

@@ -102,14 +102,16 @@ def table_ii_markdown(mappers: dict) -> str:
             flag = "" if op.get("in_tolerance") in (None, True) else "*"
             row += _cells(op.get("test")) + ["—" if tau is None else f"{tau:.3g}{flag}"]
         rows.append(row)
-    n = {t: None for t in CASE_TYPES}
+    n, why = {t: 0 for t in CASE_TYPES}, ""
     for doc in mappers.values():
-        op = doc["operating_points"].get("bla_max") or {}
-        if op.get("test"):
-            n = {t: op["test"]["types"][t]["n"] for t in CASE_TYPES}
-            break
+        sweep = doc.get("sweep") or []
+        if sweep:
+            n = {t: sweep[0]["test"]["types"][t]["n"] for t in CASE_TYPES}
+        notes = {op.get("note") for op in doc["operating_points"].values() if op and op.get("tau") is None}
+        why = why or next((x for x in notes if x), "")
     note = ("\n\nTest cases: " + ", ".join(f"{t} {n[t]}" for t in CASE_TYPES) +
-            ". Operating points chosen on validation cases; * = no threshold within 0.03 of ρ (fallback).\n")
+            ". Operating points chosen on validation cases; * = no threshold within 0.03 of ρ (fallback)."
+            + (f" Undefined operating points (—): {why}." if why else "") + "\n")
     return _md(header, rows) + note
 
 

@@ -1,5 +1,6 @@
-"""Camera paths through a world: planning, keyframe spacing, headings with jitter, odometry noise."""
+"""Routes through a world: waypoints to smooth keyframe paths, relative steps and odometry noise."""
 
-from topobench_sim.routes.plan import OdometryNoise, Route, RouteSpec, noisy_odometry, plan_route
+from topobench_sim.records import OdometryNoise
+from topobench_sim.routes.plan import Route, RouteSpec, noisy_step, plan_route, relative_step
 
-__all__ = ["OdometryNoise", "Route", "RouteSpec", "noisy_odometry", "plan_route"]
+__all__ = ["OdometryNoise", "Route", "RouteSpec", "noisy_step", "plan_route", "relative_step"]

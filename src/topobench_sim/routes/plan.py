@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from topobench_sim.errors import InputError
+from topobench_sim.records import OdometryNoise
 from topobench_sim.world.geodesic import GeodesicOracle
 
 
@@ -31,16 +33,6 @@ class Route:
     yaw: np.ndarray
     s: np.ndarray
     regions: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class OdometryNoise:
-    """Odometry error per step: σ of translation = trans·|step| + trans_floor (m), σ of yaw = rot·|Δyaw| + rot_floor (rad)."""
-
-    trans: float = 0.03
-    trans_floor: float = 0.005
-    rot: float = 0.05
-    rot_floor: float = 0.005
 
 
 def _waypoint(world, token: str) -> np.ndarray:
@@ -113,13 +105,11 @@ def relative_step(p_xy, p_yaw: float, c_xy, c_yaw: float) -> tuple[float, float,
     return c * gx + s * gy, -s * gx + c * gy, math.atan2(math.sin(c_yaw - p_yaw), math.cos(c_yaw - p_yaw))
 
 
-def noisy_odometry(xy: np.ndarray, yaw: np.ndarray, noise: OdometryNoise, seed: int) -> np.ndarray:
-    """(n, 3) odometry steps (dx, dy, dyaw) in the robot frame from keyframe i−1 to i (row 0 is zero), with noise."""
-    rng = np.random.default_rng([seed, 11])
-    out = np.zeros((len(xy), 3))
-    for i in range(1, len(xy)):
-        dx, dy, dyaw = relative_step(xy[i - 1], yaw[i - 1], xy[i], yaw[i])
-        st = noise.trans * math.hypot(dx, dy) + noise.trans_floor
-        sr = noise.rot * abs(dyaw) + noise.rot_floor
-        out[i] = (dx + rng.normal(0, st), dy + rng.normal(0, st), dyaw + rng.normal(0, sr))
-    return out
+def noisy_step(p_xy, p_yaw: float, c_xy, c_yaw: float, noise: OdometryNoise, seed: Sequence[int]) -> tuple[float, float, float]:
+    """The odometry of one step: the true motion from pose p to pose c (p's robot frame) plus Gaussian
+    noise of the split's model, drawn from `seed` (so the same step is the same reading in every case)."""
+    dx, dy, dyaw = relative_step(p_xy, p_yaw, c_xy, c_yaw)
+    z = np.random.default_rng([int(v) & 0xFFFFFFFF for v in seed]).standard_normal(3)
+    st = noise.trans * math.hypot(dx, dy) + noise.trans_floor
+    sr = noise.rot * abs(dyaw) + noise.rot_floor
+    return dx + st * float(z[0]), dy + st * float(z[1]), dyaw + sr * float(z[2])

@@ -17,11 +17,13 @@ def route_to_gt(route: np.ndarray, gt_last: Iterable[int]) -> np.ndarray:
     return np.min(np.asarray(route, dtype=float)[:, members], axis=1)
 
 
-def prediction_success(pred: int, route_to_gt: Sequence[float], d: float) -> bool:
-    """Revisit (route_to_gt non-empty): a match within route distance d of the true place. Novel: abstain (−1)."""
-    if len(route_to_gt) == 0:
-        return pred == -1
-    return pred >= 0 and route_to_gt[pred] <= d
+def prediction_success(pred: int, case: Case, d: float) -> bool:
+    """Revisit: a match within route distance d of the true place. Novel: no mapping keyframe —
+    abstain (−1), or in the loop variant a keyframe of the robot's own intermediate path (map index
+    ≥ the number of mapping keyframes), which is no aliasing error."""
+    if not case.is_revisit:
+        return pred == -1 or pred >= case.n_mapping
+    return pred >= 0 and case.route_to_gt[pred] <= d
 
 
 def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float | np.ndarray) -> np.ndarray:
@@ -33,6 +35,7 @@ def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float | np.ndarra
     n_max = max((c.n_map for c in cases), default=0)
     dist = np.full((len(cases), max(n_max, 1)), np.inf)
     novel = np.zeros(len(cases), dtype=bool)
+    n_mapping = np.array([c.n_mapping for c in cases], dtype=np.int64)
     for i, c in enumerate(cases):
         if c.is_revisit:
             dist[i, :c.n_map] = c.route_to_gt
@@ -44,4 +47,5 @@ def success_matrix(pred: np.ndarray, cases: Sequence[Case], d: float | np.ndarra
     gathered = np.take_along_axis(dist, np.clip(pred, 0, None), axis=1)
     radius = np.broadcast_to(np.asarray(d, dtype=float), (len(cases),))[:, None]
     hit = (pred >= 0) & (gathered <= radius)
-    return np.where(novel[:, None], pred == -1, hit)
+    rejected = (pred == -1) | (pred >= n_mapping[:, None])
+    return np.where(novel[:, None], rejected, hit)

@@ -12,6 +12,7 @@ from topobench_sim.scoring.operating_points import OperatingPoint, choose_ao_ind
 from topobench_sim.scoring.rates import Figures, bla, figures
 
 AO_LEVELS: tuple[float, ...] = (0.90, 0.99)
+OPERATING_POINTS: tuple[str, ...] = tuple(f"ao@{rho:.2f}" for rho in AO_LEVELS) + ("bla_max",)
 _AO = CASE_TYPES.index("A.O.")
 
 
@@ -58,6 +59,20 @@ class ScoreSummary:
                 "headline": self.headline_source,
                 "sweep": [r.to_json() for r in self.sweep],
                 "operating_points": {k: op.to_json() for k, op in self.operating_points.items()}}
+
+    @classmethod
+    def from_json(cls, doc: dict) -> "ScoreSummary":
+        """The summary `to_json` wrote (figures are rebuilt from their counts)."""
+        def fig(d: dict | None) -> Figures | None:
+            if d is None:
+                return None
+            return figures([d["types"][t]["k"] for t in CASE_TYPES], [d["types"][t]["n"] for t in CASE_TYPES])
+
+        sweep = tuple(SweepRow(r["tau"], fig(r["val"]), fig(r["test"])) for r in doc.get("sweep", ()))
+        ops = {k: OperatingPoint(k, v["tau"], v["in_tolerance"], fig(v["val"]), fig(v["test"]), v["note"])
+               for k, v in doc.get("operating_points", {}).items()}
+        headline = ops["bla_max"].test if "bla_max" in ops else (fig(doc) if doc.get("types") else None)
+        return cls(headline, doc.get("headline", ""), sweep, ops)
 
 
 def _l_ao(k: np.ndarray, n: np.ndarray) -> np.ndarray:

@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.evaluate import SplitData
-from topobench_sim.io.results import read_results
-from topobench_sim.mappers import chain_graph_for, default_taus, get_mapper
+from topobench_sim.running import fitted_mapper, split_datas
+from topobench_sim.io.split_view import SplitData
+from topobench_sim.io.results import load_predictions, read_results
+from topobench_sim.mappers import chain_graph_for, default_taus
 from topobench_sim.records import CASE_TYPES, Case
 from topobench_sim.scoring.success import prediction_success
 
@@ -33,7 +34,7 @@ class Decision:
 
 
 def _run(data: SplitData, case: Case, mapper_name: str, params: dict, tau: float, grid: int) -> Decision:
-    mapper = get_mapper(mapper_name, **params)
+    mapper = fitted_mapper(mapper_name, params, data)
     taus = default_taus(mapper, grid)
     view = data.view(case)
     out = mapper.run(view, taus)
@@ -42,7 +43,7 @@ def _run(data: SplitData, case: Case, mapper_name: str, params: dict, tau: float
         chain_graph_for(view.n_map, view.n_inter, out.per_frame[ti])
     pred = int(out.pred[ti])
     return Decision(case, mapper_name, float(taus[ti]), out.per_frame[ti], np.asarray(nodes), np.asarray(edges),
-                    prediction_success(pred, case.route_to_gt, data.split.params.d))
+                    prediction_success(pred, case, data.split.params.d))
 
 
 def blueprint():
@@ -73,17 +74,28 @@ def _image(img: np.ndarray):
 
 
 def _log_case(rec, data: SplitData, d: Decision, frame0: int, case_index: int | None) -> int:
-    import rerun as rr
-
+    """Log one case from frame `frame0` on: what holds for the whole case, then each test step."""
     case = d.case
     view = data.view(case)
-    n, i_, l_ = view.n_map, view.n_inter, view.n_test
-    xy = view.poses[:, :2]
+    xy = data.geometry(case)[0][:, :2]
+    n, i_ = view.n_map, view.n_inter
+    colours = np.array([[70, 130, 220]] * n + [[60, 200, 200]] * i_ + [[230, 120, 40]] * view.n_test, np.uint8)
+    _log_scene(rec, case, view, d, xy, colours, frame0, case_index)
+    for t in range(view.n_test):
+        _log_step(rec, case, view, d, xy, t, frame0 + t, case_index)
+    return frame0 + view.n_test
+
+
+def _log_scene(rec, case: Case, view, d: Decision, xy: np.ndarray, colours: np.ndarray, frame0: int,
+               case_index: int | None) -> None:
+    """The map and test paths, the true place, the mapper's graph, the case's text and fixed images."""
+    import rerun as rr
+
+    n, i_ = view.n_map, view.n_inter
     z = np.zeros((len(xy), 1))
     rec.set_time("frame", sequence=frame0)
     if case_index is not None:
         rec.set_time("case", sequence=case_index)
-    colours = np.array([[70, 130, 220]] * n + [[60, 200, 200]] * i_ + [[230, 120, 40]] * l_, np.uint8)
     rec.log("world/keyframes", rr.Points3D(np.hstack([xy, z])[: n + i_], colors=colours[: n + i_], radii=0.06,
                                           labels=[str(k) for k in range(n + i_)]))
     rec.log("world/map_path", rr.LineStrips3D([np.hstack([xy[:n], z[:n]])], colors=[[70, 130, 220]], radii=0.02))
@@ -99,44 +111,43 @@ def _log_case(rec, data: SplitData, d: Decision, frame0: int, case_index: int | 
     rec.log("graph", rr.GraphNodes(node_ids=ids, positions=xy[d.nodes] * [1, -1] * 40, labels=[str(k) for k in d.nodes],
                                    colors=colours[np.minimum(d.nodes, len(colours) - 1)]))
     rec.log("graph", rr.GraphEdges(edges=[(f"n{a}", f"n{b}") for a, b in d.edges], graph_type="undirected"))
-    sim = view.test_sim
     truth = f"true: {gt_last}" if gt_last else "novel place (correct answer: −1)"
-    pred = int(d.per_frame[-1])
     rec.log("case", rr.TextDocument(
         f"# {case.id}\n\n**{case.type}**, {case.variant}, env {case.env}\n\n"
         f"S⁺ = {case.s_plus}, S⁻ = {case.s_minus}, r = {case.ratio}, distractor = {case.distractor}\n\n"
-        f"**{d.mapper}** at τ = {d.tau:.3g}: answer {pred} → {'SUCCESS' if d.success else 'FAILURE'} ({truth})",
-        media_type="text/markdown"))
+        f"**{d.mapper}** at τ = {d.tau:.3g}: answer {int(d.per_frame[-1])} → {'SUCCESS' if d.success else 'FAILURE'} "
+        f"({truth})", media_type="text/markdown"))
     if case.distractor is not None:
         rec.log("images/distractor", _image(view.image(case.distractor)))
-    if gt_last:
-        rec.log("images/true", _image(view.image(gt_last[0])))
+    rec.log("images/true", _image(view.image(gt_last[0])) if gt_last else rr.Clear(recursive=False))
+
+
+def _log_step(rec, case: Case, view, d: Decision, xy: np.ndarray, t: int, frame: int, case_index: int | None) -> None:
+    """Test step t: the image, the robot, the similarity against τ, the localization and the decision."""
+    import rerun as rr
+
+    sim = view.test_sim
+    rec.set_time("frame", sequence=frame)
+    if case_index is not None:
+        rec.set_time("case", sequence=case_index)
+    k = view.n_map + view.n_inter + t
+    rec.log("images/test", _image(view.image(k)))
+    rec.log("world/robot", rr.Points3D([[xy[k, 0], xy[k, 1], 0.1]], colors=[[230, 60, 40]], radii=0.2))
+    best = int(np.argmax(sim[t]))
+    rec.log("similarity/best", rr.Scalars(float(sim[t, best])))
+    rec.log("similarity/tau", rr.Scalars(d.tau))
+    if case.gt[t]:
+        rec.log("similarity/true", rr.Scalars(float(sim[t, list(case.gt[t])].max())))
+    loc = int(d.per_frame[t])
+    if loc >= 0:
+        rec.log("images/predicted", _image(view.image(loc)))
+        rec.log("world/predicted", rr.Points3D([[xy[loc, 0], xy[loc, 1], 0.1]], colors=[[220, 40, 200]], radii=0.2))
     else:
-        rec.log("images/true", rr.Clear(recursive=False))
-    for t in range(l_):
-        frame = frame0 + t
-        rec.set_time("frame", sequence=frame)
-        if case_index is not None:
-            rec.set_time("case", sequence=case_index)
-        k = n + i_ + t
-        rec.log("images/test", _image(view.image(k)))
-        rec.log("world/robot", rr.Points3D([[xy[k, 0], xy[k, 1], 0.1]], colors=[[230, 60, 40]], radii=0.2))
-        best = int(np.argmax(sim[t]))
-        rec.log("similarity/best", rr.Scalars(float(sim[t, best])))
-        rec.log("similarity/tau", rr.Scalars(d.tau))
-        if case.gt[t]:
-            rec.log("similarity/true", rr.Scalars(float(sim[t, list(case.gt[t])].max())))
-        loc = int(d.per_frame[t])
-        if loc >= 0:
-            rec.log("images/predicted", _image(view.image(loc)))
-            rec.log("world/predicted", rr.Points3D([[xy[loc, 0], xy[loc, 1], 0.1]], colors=[[220, 40, 200]], radii=0.2))
-        else:
-            rec.log("images/predicted", rr.Clear(recursive=False))
-            rec.log("world/predicted", rr.Clear(recursive=False))
-        ok = "true place" if loc in case.gt[t] else ("—" if loc < 0 else "elsewhere")
-        rec.log("decisions", rr.TextLog(f"[{case.id}] step {t}: best node {best} (sim {sim[t, best]:.3f}); "
-                                        f"localized at {loc} ({ok})", level="INFO" if loc < 0 or ok == "true place" else "WARN"))
-    return frame0 + l_
+        rec.log("images/predicted", rr.Clear(recursive=False))
+        rec.log("world/predicted", rr.Clear(recursive=False))
+    ok = "true place" if loc in case.gt[t] else ("—" if loc < 0 else "elsewhere")
+    rec.log("decisions", rr.TextLog(f"[{case.id}] step {t}: best node {best} (sim {sim[t, best]:.3f}); "
+                                    f"localized at {loc} ({ok})", level="INFO" if loc < 0 or ok == "true place" else "WARN"))
 
 
 def _setup(run: Path, mapper: str | None):
@@ -144,7 +155,7 @@ def _setup(run: Path, mapper: str | None):
     name = mapper or next(iter(res.mappers))
     if name not in res.mappers:
         raise InputError(run, f"mapper {name!r} is not in this run", f"the run has {', '.join(res.mappers)}")
-    splits = [SplitData(Path(p)) for p in res.params["splits"]]
+    splits = split_datas([Path(p) for p in res.params["splits"]], res.params["model"], progress=False)
     doc = res.mappers[name]
     if "predictions" in doc.get("params", {}):
         raise InputError(run, f"{name!r} was scored from a predictions file", "inspect a mapper the run executed")
@@ -200,13 +211,11 @@ def inspect_failures(run: Path, out: Path | None, *, mapper: str | None = None, 
     res, name, doc, splits = _setup(run, mapper)
     t = _tau(doc, op, tau, run)
     grid = int(res.params.get("grid") or 101)
-    z = np.load(Path(run) / "predictions" / f"{name}.npz")
-    ti = int(np.argmin(np.abs(z["taus"] - t)))
-    pred = dict(zip(z["case_ids"].tolist(), z["pred"][:, ti].tolist()))
+    pred = load_predictions(run, name).at(t)
     failures = []
     for data in splits:
         for c in data.split.cases:
-            if c.role == "test" and not prediction_success(int(pred[c.id]), c.route_to_gt, data.split.params.d):
+            if c.role == "test" and not prediction_success(int(pred[c.id]), c, data.split.params.d):
                 failures.append((CASE_TYPES.index(c.type), c.id, data, c))
     failures.sort(key=lambda f: (f[0], f[1]))
     if limit is not None:

@@ -68,8 +68,16 @@ def pair_scores(model: VPRModel, pairs: Sequence[tuple[Path, Path]], batch: int 
     return np.sum(a * b, axis=1)
 
 
+def agreement_from_scores(model_ids: Sequence[str], pairs: Sequence[tuple[str, str]], scores: np.ndarray) -> Agreement:
+    """The agreement of (models, pairs) similarity scores computed elsewhere (e.g. from cached descriptors)."""
+    scores = np.asarray(scores)
+    if scores.shape != (len(model_ids), len(pairs)):
+        raise ValueError(f"scores of shape {scores.shape} for {len(model_ids)} models and {len(pairs)} pairs")
+    corr = np.corrcoef(scores) if len(model_ids) > 1 else np.ones((1, 1))
+    return Agreement(tuple(model_ids), tuple((str(a), str(b)) for a, b in pairs), scores, np.atleast_2d(corr))
+
+
 def agreement(models: Sequence[VPRModel], pairs: Sequence[tuple[Path, Path]], progress: bool = False) -> Agreement:
     """Scores of every model on every pair and their Pearson correlation matrix."""
     scores = np.stack([pair_scores(m, pairs, progress=progress) for m in models])
-    corr = np.corrcoef(scores) if len(models) > 1 else np.ones((1, 1))
-    return Agreement(tuple(m.id for m in models), tuple((str(a), str(b)) for a, b in pairs), scores, np.atleast_2d(corr))
+    return agreement_from_scores([m.id for m in models], pairs, scores)

@@ -41,11 +41,13 @@ def _cached_rows(root: Path, model_id: str, name: str) -> dict[str, np.ndarray]:
     return dict(zip(hashes, desc))
 
 
-def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 4, progress: bool = True) -> np.ndarray:
-    """Descriptors of every frame of a traversal (rows in frames.csv order), embedding only new images."""
+def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 4, progress: bool = True,
+                    root: Path | None = None) -> np.ndarray:
+    """Descriptors of every frame of a traversal (rows in frames.csv order), embedding only new images.
+    They are cached under `root/descriptors/` (default: the folder that owns the traversal)."""
     traversal_dir = Path(traversal_dir)
     frames = read_frames(traversal_dir / "frames.csv")
-    root, name = descriptor_root(traversal_dir), traversal_dir.name
+    root, name = (descriptor_root(traversal_dir) if root is None else Path(root)), traversal_dir.name
     paths = [traversal_dir / f.image for f in frames]
     hashes = [image_sha256(p) for p in paths]
     cached = _cached_rows(root, model.id, name)
@@ -54,7 +56,7 @@ def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 4, progre
         return np.stack([cached[h] for h in hashes]).astype(np.float32)
     if missing:
         if isinstance(model, WhitenedModel):
-            base = embed_traversal(model.base, traversal_dir, batch, progress)
+            base = embed_traversal(model.base, traversal_dir, batch, progress, root)
             new = model.whitening.apply(base[missing])
         else:
             new = _embed_files(model, [paths[i] for i in missing], batch, progress, name)
@@ -95,3 +97,18 @@ def traversal_dirs(path: Path) -> list[Path]:
 def embed_path(model: VPRModel, path: Path, batch: int = 4, progress: bool = True) -> dict[str, np.ndarray]:
     """Embed every traversal under `path` (a split or a traversal); returns name → descriptors."""
     return {d.name: embed_traversal(model, d, batch, progress) for d in traversal_dirs(path)}
+
+
+def embed_named(path: Path, name: str, whitening: Path | None = None, batch: int = 4,
+                progress: bool = True) -> tuple[str, int, int, Path]:
+    """`topobench embed`: every traversal under `path` with model `name` (whitened by the .npz
+    `whitening` when given); returns (model id, rows, traversals, descriptor folder)."""
+    from topobench_sim.vpr.registry import get_model
+    from topobench_sim.vpr.whitening import load_whitening
+
+    model = get_model(name)
+    if whitening is not None:
+        model = WhitenedModel(model, load_whitening(whitening))
+    dirs = traversal_dirs(path)
+    out = {d.name: embed_traversal(model, d, batch, progress) for d in dirs}
+    return model.id, sum(len(v) for v in out.values()), len(out), descriptor_root(dirs[0]) / "descriptors" / model.id

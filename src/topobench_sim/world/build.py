@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fnmatch
 import math
 from dataclasses import dataclass
 
@@ -39,6 +40,11 @@ class World:
     def boxes(self, elements: tuple[Element, ...] | None = None) -> list[Box]:
         """Every box of the world (structure plus the given or the world's own elements)."""
         return list(self.structure) + [b for e in (self.elements if elements is None else elements) for b in e.boxes]
+
+    def unmapped_regions(self) -> tuple[str, ...]:
+        """Regions the recipe's `unmapped` patterns name: a wing that mapping traversals never enter,
+        so that whole test sequences can run where the map has never been (novel places)."""
+        return tuple(r.id for r in self.plan.regions if any(fnmatch.fnmatchcase(r.id, p) for p in self.recipe.unmapped))
 
     def region_at(self, x: float, y: float) -> Region | None:
         """The region containing a point."""
@@ -163,6 +169,15 @@ def _apply_twin(twin: TwinSpec, i: int, plan: FloorPlan, elements: dict[str, lis
     elements[dst.id] = kept
 
 
+def _check_unmapped(plan: FloorPlan, recipe: SceneRecipe) -> None:
+    ids = [r.id for r in plan.regions]
+    for p in recipe.unmapped:
+        if not fnmatch.filter(ids, p):
+            raise InputError(recipe.name, f"field 'unmapped': {p!r} names no region", f"regions are {', '.join(ids)}")
+    if all(any(fnmatch.fnmatchcase(i, p) for p in recipe.unmapped) for i in ids):
+        raise InputError(recipe.name, "field 'unmapped': every region is unmapped", "leave a part of the world to map")
+
+
 def _walls(plan: FloorPlan, rmats: dict[str, dict[str, str]]) -> list[Box]:
     lab = np.pad(plan.labels(), 1, constant_values=-1)
     groups = [r.group for r in plan.regions]
@@ -274,6 +289,7 @@ def build_world(recipe: SceneRecipe) -> World:
             region, rmats[region.id], recipe.furniture_density, clear, rrng, sides)
     for i, twin in enumerate(recipe.twins):
         _apply_twin(twin, i, plan, elements, rmats, mats, recipe)
+    _check_unmapped(plan, recipe)
     walls = _walls(plan, rmats)
     structure = list(walls)
     for r in plan.regions:

@@ -127,32 +127,57 @@ def office_layout(size: tuple[float, float], rooms: int, rng: np.random.Generato
     return FloorPlan((sx, sy), tuple(regions), ())
 
 
-def apartment_layout(size: tuple[float, float], rooms: int, rng: np.random.Generator) -> FloorPlan:
-    """A hallway with a living room and kitchen on one side and equal bedrooms and a bath on the other."""
-    sx, sy = size
+FLAT_WIDTH = 18.0  # metres of an apartment layout per flat
+
+
+def _flat(x_off: float, sx: float, sy: float, rooms: int, prefix: str) -> tuple[list[Region], list[Door]]:
+    """One flat `sx` wide starting at `x_off`: its hallway, living room and kitchen on the north side,
+    bedrooms and a bath on the south side, each with one door onto the hallway."""
     hw = 1.6
     y0, y1 = round((sy - hw) / 2, 1), round((sy + hw) / 2, 1)
-    regions = [Region("hall", "hallway", 0.0, y0, sx, y1, group="hall")]
+    regions = [Region(f"{prefix}hall", "hallway", round(x_off, 1), y0, round(x_off + sx, 1), y1, group="hall")]
     doors = []
-    north = [("living", 0.6), ("kitchen", 0.4)]
-    x = 0.0
-    for name, share in north:
-        x1 = round(sx if name == north[-1][0] else x + share * sx, 1)
-        regions.append(Region(name, name, round(x, 1), y1, x1, sy, door_side="S"))
-        mid = round((x + x1) / 2, 1)
-        doors.append(Door(mid - 0.6, y1 - 0.2, mid + 0.6, y1 + 0.2))
-        x = x1
+
+    def room(name: str, kind: str, x0: float, x1: float, north: bool) -> None:
+        x0, x1 = round(x0, 1), round(x1, 1)
+        if north:
+            regions.append(Region(f"{prefix}{name}", kind, x0, y1, x1, sy, door_side="S"))
+            yd = y1
+        else:
+            regions.append(Region(f"{prefix}{name}", kind, x0, 0.0, x1, y0, door_side="N"))
+            yd = y0
+        mid = round((x0 + x1) / 2, 1)
+        half = 0.6 if north else 0.55
+        doors.append(Door(mid - half, yd - 0.2, mid + half, yd + 0.2))
+
+    split = x_off + 0.6 * sx
+    room("living", "living", x_off, split, True)
+    room("kitchen", "kitchen", split, x_off + sx, True)
     n_bed = max(2, rooms - 3)
     bath_w = 2.4
     bed_w = round((sx - bath_w) / n_bed, 1)
-    south = [(f"bedroom-{i}", "bedroom", bed_w) for i in range(n_bed)] + [("bath", "bath", bath_w)]
-    x = 0.0
-    for i, (name, kind, w) in enumerate(south):
-        x1 = round(sx if i == len(south) - 1 else x + w, 1)
-        regions.append(Region(name, kind, round(x, 1), 0.0, x1, y0, door_side="N"))
-        mid = round((x + x1) / 2, 1)
-        doors.append(Door(mid - 0.55, y0 - 0.2, mid + 0.55, y0 + 0.2))
-        x = x1
+    x = x_off
+    for i in range(n_bed):
+        room(f"bedroom-{i}", "bedroom", x, x + bed_w, False)
+        x = round(x + bed_w, 1)
+    room("bath", "bath", x, x_off + sx, False)
+    return regions, doors
+
+
+def apartment_layout(size: tuple[float, float], rooms: int, rng: np.random.Generator) -> FloorPlan:
+    """Flats side by side along one hallway, one per FLAT_WIDTH metres (at least one): in each, a
+    living room and kitchen on one side and `rooms − 3` equal bedrooms and a bath on the other. The
+    first flat's regions are `hall`, `living`, `kitchen`, `bedroom-i`, `bath`; flat k's are prefixed
+    `flat{k}-`, so a second flat is an unmapped wing for novel test sequences."""
+    sx, sy = size
+    flats = max(1, int(round(sx / FLAT_WIDTH)))
+    width = sx / flats
+    regions: list[Region] = []
+    doors: list[Door] = []
+    for k in range(flats):
+        r, d = _flat(k * width, width, sy, rooms, f"flat{k}-" if k else "")
+        regions += r
+        doors += d
     return FloorPlan((sx, sy), tuple(regions), tuple(doors))
 
 

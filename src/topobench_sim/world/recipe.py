@@ -44,10 +44,11 @@ class SceneRecipe:
     camera: CameraSpec = field(default_factory=CameraSpec)
     twins: tuple[TwinSpec, ...] = ()
     lighting: tuple[str, ...] = ("day", "dusk", "night")
+    unmapped: tuple[str, ...] = ()  # region-id patterns (fnmatch) that mapping traversals never enter
 
 
 _TOP = frozenset({"name", "layout", "size", "seed", "palette", "furniture_density", "rooms", "camera", "twins",
-                  "lighting"})
+                  "lighting", "unmapped"})
 
 
 def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
@@ -72,10 +73,12 @@ def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
         tf.reject_unknown({"source", "target", "fidelity"})
         twins.append(TwinSpec(tf.str("source"), tf.str("target"), tf.float("fidelity", 1.0, minimum=0.0, maximum=1.0)))
     lighting = f.str_list("lighting", ["day", "dusk", "night"], choices=tuple(LIGHTING_PRESETS))
+    unmapped = f.str_list("unmapped", [])
     return SceneRecipe(name=f.str("name"), layout=f.choice("layout", LAYOUTS), size=(float(size[0]), float(size[1])),
                        seed=f.int("seed", 0), palette=f.choice("palette", PALETTES, "mixed"),
                        furniture_density=f.float("furniture_density", 0.6, minimum=0.0, maximum=1.0),
-                       rooms=f.int("rooms", 6, minimum=2), camera=cam, twins=tuple(twins), lighting=tuple(lighting))
+                       rooms=f.int("rooms", 6, minimum=2), camera=cam, twins=tuple(twins), lighting=tuple(lighting),
+                       unmapped=tuple(unmapped))
 
 
 def load_recipe(path: Path) -> SceneRecipe:

@@ -1,0 +1,115 @@
+"""The window kernel (DESIGN §3): is a candidate test sequence a revisit, novel, or neither, and of
+which type? One pure function, used by generation, mining, re-derivation and `topobench verify` alike.
+
+Inputs are poses and similarities, never stored answers: ground truth comes from poses alone,
+novelty from straight-line distances to the mapping keyframes, recognisability and the measured
+ambiguity from the typing model's similarities.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from topobench_sim.ambiguity.classify import CaseMeasure, measure_novel, measure_revisit
+from topobench_sim.records import MeasureParams
+
+REVISIT, NOVEL, NEITHER = "revisit", "novel", "neither"
+# Why a window is not a case; the statistics count windows by these.
+PARTIAL = "partly overlapping"
+UNRECOGNISABLE = "unrecognisable revisit"
+BELOW_TAU_A = "novel below τ_a"
+NO_FULL_WINDOW = "no full window"
+DROP_REASONS: tuple[str, ...] = (PARTIAL, UNRECOGNISABLE, BELOW_TAU_A, NO_FULL_WINDOW)
+
+
+@dataclass(frozen=True)
+class Poses:
+    """Planar poses of keyframes: xy (n, 2) in metres and yaw (n,) in radians."""
+
+    xy: np.ndarray
+    yaw: np.ndarray
+
+    def take(self, idx) -> "Poses":
+        """The poses of the given rows."""
+        idx = np.asarray(idx, dtype=np.intp)
+        return Poses(np.asarray(self.xy)[idx], np.asarray(self.yaw)[idx])
+
+    @staticmethod
+    def concat(*parts: "Poses") -> "Poses":
+        """Poses of several sequences one after the other."""
+        return Poses(np.concatenate([np.asarray(p.xy, float).reshape(-1, 2) for p in parts]),
+                     np.concatenate([np.asarray(p.yaw, float).reshape(-1) for p in parts]))
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What the kernel found for one window: its kind, the ground truth per test keyframe, the
+    route distance of every map index to the last keyframe's true place (revisits), the measure,
+    and, when the window is not a case, why."""
+
+    kind: str
+    gt: tuple[tuple[int, ...], ...]
+    route_to_gt: tuple[float, ...]
+    measure: CaseMeasure | None
+    reason: str | None
+
+    @property
+    def type(self) -> str | None:
+        """The case type, or None when the window is not a case."""
+        return None if self.reason is not None or self.measure is None else self.measure.type
+
+
+def ground_truth(test: Poses, prior: Poses, radius: float = 1.5, heading_deg: float = 90.0) -> tuple[tuple[int, ...], ...]:
+    """Per test keyframe, the map indices within `radius` metres and `heading_deg` of heading: poses only."""
+    txy, pxy = np.asarray(test.xy, float).reshape(-1, 2), np.asarray(prior.xy, float).reshape(-1, 2)
+    d = np.linalg.norm(txy[:, None, :] - pxy[None, :, :], axis=2)
+    dh = np.abs(np.angle(np.exp(1j * (np.asarray(test.yaw, float)[:, None] - np.asarray(prior.yaw, float)[None, :]))))
+    ok = (d <= radius) & (dh <= np.radians(heading_deg) + 1e-12)
+    return tuple(tuple(int(j) for j in np.flatnonzero(row)) for row in ok)
+
+
+def nearest_mapping_distance(test: Poses, mapping: Poses) -> np.ndarray:
+    """Per test keyframe, the straight-line distance to the nearest mapping keyframe (inf for an empty map)."""
+    txy, mxy = np.asarray(test.xy, float).reshape(-1, 2), np.asarray(mapping.xy, float).reshape(-1, 2)
+    if len(mxy) == 0:
+        return np.full(len(txy), np.inf)
+    return np.min(np.linalg.norm(txy[:, None, :] - mxy[None, :, :], axis=2), axis=1)
+
+
+def judge_window(sim: np.ndarray, test: Poses, prior: Poses, n_mapping: int, params: MeasureParams, *,
+                 route: np.ndarray | None = None, route_to_gt: np.ndarray | None = None) -> Verdict:
+    """Classify and type one window.
+
+    `sim` is the L×M similarity of the test keyframes to the map indices (M = mapping keyframes,
+    then intermediate keyframes of the loop variant), `prior` their poses, `n_mapping` how many of
+    them are mapping keyframes. Route distances come as the M×M `route` or, for a stored case, as
+    its `route_to_gt`; they are needed only for revisits.
+
+    Novel: every test keyframe lies farther than the halo (straight line) from every mapping
+    keyframe — the intermediate stretch is the robot's own path and does not count. Revisit: not
+    novel, the last keyframe has ground truth, and one of its members scores ≥ T2. Anything else
+    is neither (partly overlapping, or an unrecognisable revisit).
+    """
+    sim = np.asarray(sim, dtype=float)
+    if sim.ndim != 2 or sim.shape != (len(test.yaw), len(prior.yaw)):
+        raise ValueError(f"sim has shape {sim.shape} for {len(test.yaw)} test keyframes and {len(prior.yaw)} map indices")
+    gt = ground_truth(test, prior, params.gt_radius, params.gt_heading_deg)
+    near = nearest_mapping_distance(test, prior.take(np.arange(n_mapping)))
+    if np.all(near > params.halo):
+        m = measure_novel(sim, n_mapping, tau_a=params.tau_a, la=params.la)
+        reason = NO_FULL_WINDOW if m is None else (BELOW_TAU_A if m.type is None else None)
+        return Verdict(NOVEL, gt, (), m, reason)
+    members = gt[-1]
+    if not members:
+        return Verdict(NEITHER, gt, (), None, PARTIAL)
+    if float(np.max(sim[-1, list(members)])) < params.t2:
+        return Verdict(NEITHER, gt, (), None, UNRECOGNISABLE)
+    if route_to_gt is None:
+        if route is None:
+            raise ValueError("a revisit needs route distances (route or route_to_gt)")
+        route_to_gt = np.min(np.asarray(route, dtype=float)[:, list(members)], axis=1)
+    r2g = np.asarray(route_to_gt, dtype=float)
+    m = measure_revisit(sim, members, r2g, n_mapping, alpha=params.alpha, la=params.la, halo=params.halo)
+    return Verdict(REVISIT, gt, tuple(float(x) for x in r2g), m, NO_FULL_WINDOW if m is None else None)

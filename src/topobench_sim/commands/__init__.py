@@ -1,0 +1,14 @@
+"""The `topobench` subcommands: one module each (`vpr` and `world` are packages of them), in `--help`
+order. A command module has NAME, HELP, EXAMPLES (and optionally DESCRIPTION and PARENTS: parent
+parsers from `common`), `add_arguments(parser)`, and `run(args) -> int`, which calls one library
+function and prints."""
+
+from topobench_sim.commands import (embed, evaluate, generate, imports, inspect, mine, report, score, sheet, stats,
+                                    verify)
+from topobench_sim.commands.vpr import agreement, export, whiten
+from topobench_sim.commands.vpr import list as vpr_list
+from topobench_sim.commands.world import build, preview, render
+from topobench_sim.commands import vpr, world
+
+TOP = (score, embed, sheet, generate, verify, imports, mine, stats, evaluate, inspect, report)
+GROUPS = {"vpr": (vpr.HELP, (vpr_list, whiten, export, agreement)), "world": (world.HELP, (build, render, preview))}

@@ -1,0 +1,3 @@
+"""`topobench vpr …`: the place-recognition models."""
+
+HELP = "VPR models: list, whiten, export, agreement"

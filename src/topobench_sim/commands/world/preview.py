@@ -1,0 +1,27 @@
+"""`topobench world preview`: the top-down map of a world, with a route."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from topobench_sim.commands.common import FORCE
+from topobench_sim.commands.world import route_arguments, route_spec
+
+NAME = "preview"
+HELP = "top-down map with regions, twins, the unmapped wing and a route"
+EXAMPLES = ("topobench world preview scenes/office-cubicles.yaml --route cubicle-0-3,cubicle-1-4 --out map.png",)
+PARENTS = (FORCE,)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    route_arguments(p, False)
+    p.add_argument("--out", type=Path, required=True, help="PNG to write")
+
+
+def run(args: argparse.Namespace) -> int:
+    from topobench_sim.report.maps import preview_map
+
+    preview_map(args.recipe, route_spec(args) if args.route else None, args.out, args.force)
+    print(f"wrote {args.out}")
+    return 0

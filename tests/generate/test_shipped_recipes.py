@@ -1,0 +1,45 @@
+"""Every shipped generator recipe in miniature, without rendering: the worlds of its first round are
+built and toured as generation tours them, and each has an unmapped wing where whole test windows
+run more than the halo from every mapped keyframe (the A.O. material). `make demo` generates the
+demo recipe in full."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from topobench_sim.generate.pipeline import _round_plans
+from topobench_sim.generate.recipe import load_generator
+from topobench_sim.generate.real import is_real_recipe
+from topobench_sim.generate.units import variant_recipe
+from topobench_sim.routes import RouteSpec, plan_route
+from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+
+ROOT = Path(__file__).resolve().parents[2]
+SYNTHETIC = [p for p in sorted((ROOT / "generators").glob("*.yaml")) if not is_real_recipe(p)]
+
+
+def _longest_run(mask: np.ndarray) -> int:
+    best = run = 0
+    for m in mask:
+        run = run + 1 if m else 0
+        best = max(best, run)
+    return best
+
+
+@pytest.mark.parametrize("path", SYNTHETIC, ids=lambda p: p.stem)
+def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_path):
+    recipe = load_generator(path)
+    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
+    plans, units, _ = _round_plans(recipe, scenes, 0, "as-is", tmp_path)
+    assert len(units) == 2 * len(plans) == 2 * recipe.worlds * len(scenes)
+    for plan, (map_unit, test_unit) in zip(plans, zip(units[::2], units[1::2])):
+        world = build_world(variant_recipe(load_recipe(Path(map_unit.scene)), map_unit.world_seed, map_unit.fidelity_mode))
+        oracle = GeodesicOracle(world.free)
+        wing = set(world.unmapped_regions())
+        assert wing and not wing & set(map_unit.waypoints), plan.env
+        m = plan_route(world, oracle, RouteSpec(map_unit.waypoints, recipe.spacing, seed=map_unit.route_seed))
+        t = plan_route(world, oracle, RouteSpec(test_unit.waypoints, recipe.spacing, seed=test_unit.route_seed))
+        assert not {r for r in m.regions if r} & wing, f"{plan.env}: the mapping tour entered its unmapped wing"
+        far = np.min(np.linalg.norm(t.xy[:, None] - m.xy[None], axis=2), axis=1) > recipe.measure.halo
+        assert _longest_run(far) >= 2 * recipe.measure.L, (plan.env, _longest_run(far))
