@@ -1,55 +1,126 @@
-"""Frames per second rendered for each shipped scene at 320×240 and 640×480 (pyrender, EGL).
+"""Frames per second of each shipped scene at 320×240 and 640×480 (pyrender, EGL): the atlas renderer
+against the previous one (one draw call per material) and against a probe of the same geometry drawn
+as one mesh with one texture (the fill-rate ceiling of this machine), all in one run.
 
-Run: .venv/bin/python benchmarks/render.py [--frames 24]
+Run: .venv/bin/python benchmarks/render.py [--frames 24] [--rounds 3]
+
+The three renderers of a scene take turns, `--rounds` times, each timing `--frames` frames after
+one untimed frame (the context uploads the scene it switches to); a renderer's figure is its best
+round, so that other jobs on the machine weigh less on the ratios.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from topobench_sim.render import camera_model
-from topobench_sim.render.pyrender_backend import PyrenderRenderer
+from topobench_sim.render.pyrender_backend import PyrenderRenderer, surface_material
 from topobench_sim.routes import RouteSpec, plan_route
 from topobench_sim.world import Condition, GeodesicOracle, build_world, load_recipe
+from topobench_sim.world.build import World, clutter_material
+from topobench_sim.world.conditions import apply_condition
+from topobench_sim.world.geometry import boxes_to_batch
+from topobench_sim.world.textures import make_texture
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
+SIZES = ((320, 240), (640, 480))
 
 
-def measure(path: Path, frames: int, sizes=((320, 240), (640, 480))) -> tuple[str, float, float, list[float]]:
-    """(scene name, build s, scene set-up s, fps per size) for one scene recipe."""
-    recipe = load_recipe(path)
+@dataclass
+class SceneResult:
+    """Per image size: fps of each renderer kind; draw calls of each; scene set-up seconds."""
+
+    name: str
+    fps: dict[tuple[int, int], dict[str, float]]
+    calls: dict[str, int]
+    setup_s: dict[str, float]
+
+
+def probe(world: World, condition: Condition, cam) -> PyrenderRenderer:
+    """The same scene, lights and camera, its geometry one primitive with one (repeating) texture."""
+    import pyrender
+
+    r = PyrenderRenderer(world, condition, cam)
+    for node in list(r.scene.mesh_nodes):
+        r.scene.remove_node(node)
+    batch = boxes_to_batch(world.boxes(apply_condition(world.elements, condition, world.plan.regions,
+                                                       clutter_material())))
+    tex = pyrender.Texture(source=make_texture(world.materials[min(world.materials)]), source_channels="RGB")
+    r.scene.add(pyrender.Mesh([pyrender.Primitive(positions=batch.positions, normals=batch.normals,
+                                                  texcoord_0=batch.uvs, indices=batch.faces, material=surface_material(tex))]))
+    return r
+
+
+def renderers(world: World, condition: Condition, cam) -> tuple[dict[str, PyrenderRenderer], dict[str, float]]:
+    """The three renderers of a scene and the seconds each took to set up."""
+    makers = {"old": lambda: PyrenderRenderer(world, condition, cam, batching="per-material"),
+              "new": lambda: PyrenderRenderer(world, condition, cam), "probe": lambda: probe(world, condition, cam)}
+    out, setup = {}, {}
+    for kind, make in makers.items():
+        t0 = time.perf_counter()
+        out[kind] = make()
+        setup[kind] = time.perf_counter() - t0
+    return out, setup
+
+
+def fps(renderer: PyrenderRenderer, poses: np.ndarray) -> float:
+    """Frames per second over `poses`, after one untimed frame."""
+    renderer.render(poses[:1])
     t0 = time.perf_counter()
+    renderer.render(poses)
+    return len(poses) / (time.perf_counter() - t0)
+
+
+def measure(path: Path, frames: int, rounds: int) -> SceneResult:
+    """Best-of-rounds fps of the old, new and probe renderers of one scene, per image size."""
+    recipe = load_recipe(path)
     world = build_world(recipe)
-    t_build = time.perf_counter() - t0
     regions = [r.id for r in world.plan.regions]
     route = plan_route(world, GeodesicOracle(world.free), RouteSpec((regions[0], regions[-1]), spacing=0.4))
-    poses = np.column_stack([route.xy, np.full(len(route.xy), 1.3), route.yaw])[:frames]
-    rates, t_scene = [], 0.0
-    for w, h in sizes:
+    poses = np.column_stack([route.xy, np.full(len(route.xy), recipe.camera.height_m), route.yaw])[:frames]
+    condition = Condition("day")
+    result = SceneResult(recipe.name, {}, {}, {})
+    for w, h in SIZES:
         cam = camera_model(replace(recipe.camera, width=w, height=h))
-        t0 = time.perf_counter()
-        renderer = PyrenderRenderer(world, Condition("day"), cam)
-        t_scene = time.perf_counter() - t0
-        renderer.render(poses[:2])  # warm-up: context and shader compilation
-        t0 = time.perf_counter()
-        renderer.render(poses)
-        rates.append(len(poses) / (time.perf_counter() - t0))
-    return recipe.name, t_build, t_scene, rates
+        rs, setup = renderers(world, condition, cam)
+        result.setup_s = result.setup_s or setup  # the first size's: the atlas is packed once per world
+        result.calls = {k: sum(len(m.primitives) for m in r.scene.meshes) for k, r in rs.items()}
+        runs: dict[str, list[float]] = {k: [] for k in rs}
+        for _ in range(rounds):
+            for k, r in rs.items():
+                runs[k].append(fps(r, poses))
+        result.fps[(w, h)] = {k: max(v) for k, v in runs.items()}
+    return result
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=24)
+    ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args()
-    print(f"{'scene':<18}{'build s':>9}{'scene s':>9}{'320×240 fps':>13}{'640×480 fps':>13}")
-    for path in sorted(SCENES.glob("*.yaml")):
-        name, t_build, t_scene, rates = measure(path, args.frames)
-        print(f"{name:<18}{t_build:>9.2f}{t_scene:>9.2f}{rates[0]:>13.1f}{rates[1]:>13.1f}")
+    import pyrender  # noqa: F401  (imported before any set-up is timed)
+
+    results = [measure(p, args.frames, args.rounds) for p in sorted(SCENES.glob("*.yaml"))]
+    head = f"{'scene':<17}{'calls old→new':>14}{'set-up s old/new':>18}"
+    for w, h in SIZES:
+        head += f" | {f'{w}×{h}: old':>13}{'new':>7}{'probe':>7}{'new/probe':>10}{'new/old':>8}"
+    print(head)
+    for r in results:
+        calls = f"{r.calls['old']}→{r.calls['new']}"
+        setup = f"{r.setup_s['old']:.2f}/{r.setup_s['new']:.2f}"
+        line = f"{r.name:<17}{calls:>14}{setup:>18}"
+        for size in SIZES:
+            f = r.fps[size]
+            line += (f" | {f['old']:>13.1f}{f['new']:>7.1f}{f['probe']:>7.1f}{f['new'] / f['probe']:>10.2f}"
+                     f"{f['new'] / f['old']:>8.2f}")
+        print(line)
+    print(f"fps: best of {args.rounds} rounds of {args.frames} frames, renderers taking turns; probe: the same "
+          "geometry as one mesh with one texture")
 
 
 if __name__ == "__main__":

@@ -1,37 +1,76 @@
-"""Offscreen rendering with pyrender on EGL: Mesa on the CPU, or a GPU where there is one."""
+"""Offscreen rendering with pyrender on EGL: Mesa on the CPU, or a GPU where there is one.
+
+A world draws in one call per texture-atlas page (render/atlas.py), not one per material: pyrender
+spends most of a frame binding uniforms per primitive, so hundreds of materials meant hundreds of
+draw calls. `batching="per-material"` keeps the previous path (one primitive and texture per
+material) as the reference the atlas is tested and benchmarked against.
+"""
 
 from __future__ import annotations
 
 import math
 import os
+from collections import OrderedDict
+from functools import lru_cache
+from typing import Literal
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 import numpy as np  # noqa: E402
 
 from topobench_sim.errors import InputError  # noqa: E402
+from topobench_sim.render.atlas import MAX_LEVEL, AtlasPage, pack_atlas, page_batches, patch_mesh_frag  # noqa: E402
 from topobench_sim.render.base import CameraModel  # noqa: E402
 from topobench_sim.world.build import World, clutter_material  # noqa: E402
 from topobench_sim.world.conditions import Condition, apply_condition  # noqa: E402
-from topobench_sim.world.geometry import merge_by_material  # noqa: E402
+from topobench_sim.world.geometry import Box, merge_by_material  # noqa: E402
 from topobench_sim.world.textures import make_texture  # noqa: E402
 
 MAX_LAMPS = 4  # pyrender's shaders take at most four point lights
-_CONTEXTS: dict[tuple[int, int], object] = {}
+ROUGHNESS = 0.85
+Batching = Literal["atlas", "per-material"]
+_CONTEXTS: dict[tuple[int, int, bool], object] = {}
+_PAGES: OrderedDict[tuple, list] = OrderedDict()  # atlas pages of recent worlds' materials
+_TEXTURES: OrderedDict[tuple, list] = OrderedDict()  # their pyrender textures, per context
+_KEPT = 2
 
 
-def _offscreen(width: int, height: int):
-    """One offscreen context per image size per process, reused."""
+def _offscreen(width: int, height: int, atlas_shader: bool = False):
+    """One offscreen context per image size (and shader set) per process, reused. Worlds render in
+    contexts whose mesh shader can sample the atlas; other scenes (imported glTF) get pyrender's own."""
     import pyrender
 
-    key = (width, height)
+    key = (width, height, atlas_shader)
     if key not in _CONTEXTS:
         try:
-            _CONTEXTS[key] = pyrender.OffscreenRenderer(width, height)
+            ctx = pyrender.OffscreenRenderer(width, height)
         except Exception as exc:  # EGL/Mesa problems surface as assorted types
             raise InputError("EGL", f"cannot create an offscreen OpenGL context: {str(exc).splitlines()[0][:160]}",
                              "install libegl1 libegl-mesa0 libgl1-mesa-dri (make setup does it)") from None
+        if atlas_shader:
+            ctx._renderer._program_cache = _atlas_program_cache_class()()  # pyrender has no public hook for this
+        _CONTEXTS[key] = ctx
     return _CONTEXTS[key]
+
+
+@lru_cache(maxsize=1)
+def _atlas_program_cache_class():
+    """pyrender's shader cache, with mesh.frag patched to sample the atlas (atlas.patch_mesh_frag)
+    for primitives with a base-colour texture and a second UV set (the cell origin); every other
+    program is pyrender's, text for text."""
+    from pyrender.shader_program import ShaderProgramCache
+
+    class AtlasProgramCache(ShaderProgramCache):
+        def get_program(self, vertex_shader, fragment_shader, geometry_shader=None, defines=None):  # noqa: D102
+            program = super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
+            wanted = fragment_shader == "mesh.frag" and {"TEXCOORD_1_LOC", "HAS_BASE_COLOR_TEX"} <= set(defines or {})
+            if wanted and not program._in_context() and not getattr(program, "atlas_patched", False):
+                load = program._load
+                program._load = lambda fn: patch_mesh_frag(load(fn)) if fn.endswith("mesh.frag") else load(fn)
+                program.atlas_patched = True
+            return program
+
+    return AtlasProgramCache
 
 
 def _ordered_scene_class():
@@ -47,6 +86,83 @@ def _ordered_scene_class():
     return OrderedLightScene
 
 
+@lru_cache(maxsize=1)
+def _atlas_texture_class():
+    """A pyrender Texture whose mipmaps stop at level log2(SIZE): deeper levels would average
+    neighbouring atlas cells, where a lone texture's chain simply ends (its 1×1 level)."""
+    import pyrender
+    from OpenGL import GL
+
+    class AtlasTexture(pyrender.Texture):
+        @property
+        def source(self):  # noqa: D102
+            return self._source
+
+        @source.setter
+        def source(self, value):  # an RGB uint8 page, shared with its AtlasPage (pyrender would copy it)
+            self._source = value
+            self._is_transparent = False
+
+        def _add_to_context(self):  # noqa: D102
+            super()._add_to_context()
+            GL.glBindTexture(self.tex_type, self._texid)
+            GL.glTexParameteri(self.tex_type, GL.GL_TEXTURE_MAX_LEVEL, MAX_LEVEL)
+            GL.glBindTexture(self.tex_type, 0)
+
+    return AtlasTexture
+
+
+def surface_material(texture):
+    """The one material every surface has, with its base-colour texture."""
+    import pyrender
+
+    return pyrender.MetallicRoughnessMaterial(baseColorTexture=texture, metallicFactor=0.0, roughnessFactor=ROUGHNESS)
+
+
+def _remember(cache: OrderedDict, key: tuple, make):
+    """cache[key], made if missing; the least recently used of more than _KEPT entries is dropped."""
+    if key not in cache:
+        cache[key] = make()
+    cache.move_to_end(key)
+    while len(cache) > _KEPT:
+        cache.popitem(last=False)
+    return cache[key]
+
+
+def _atlas_pages(world: World, size: tuple[int, int]) -> list[tuple[AtlasPage, object]]:
+    """The world's atlas pages (all its materials, sorted) and their pyrender textures in the context
+    of this image size, kept for the next scene of the same materials: another traversal or condition
+    of the world packs nothing, and in the same context uploads nothing."""
+    key = tuple(sorted(world.materials.items()))
+    pages = _remember(_PAGES, key, lambda: pack_atlas({n: make_texture(s) for n, s in key}))
+    cls = _atlas_texture_class()
+    textures = _remember(_TEXTURES, (size, key), lambda: [cls(source=p.image, source_channels="RGB") for p in pages])
+    return list(zip(pages, textures))
+
+
+def atlas_primitives(world: World, boxes: list[Box], size: tuple[int, int]) -> list:
+    """One primitive per atlas page holding boxes: UVs as before, the cell origin as TEXCOORD_1."""
+    import pyrender
+
+    pages = _atlas_pages(world, size)
+    return [pyrender.Primitive(positions=b.positions, normals=b.normals, texcoord_0=b.uvs, texcoord_1=origins,
+                               indices=b.faces, material=surface_material(pages[i][1]))
+            for i, b, origins in page_batches(boxes, [p for p, _ in pages])]
+
+
+def per_material_primitives(world: World, boxes: list[Box]) -> list:
+    """The reference path (the renderer before the atlas): one primitive and one repeating
+    texture per material."""
+    import pyrender
+
+    out = []
+    for name, batch in merge_by_material(boxes).items():
+        tex = pyrender.Texture(source=make_texture(world.materials[name]), source_channels="RGB")
+        out.append(pyrender.Primitive(positions=batch.positions, normals=batch.normals, texcoord_0=batch.uvs,
+                                      indices=batch.faces, material=surface_material(tex)))
+    return out
+
+
 def camera_pose(x: float, y: float, z: float, yaw: float) -> np.ndarray:
     """OpenGL camera pose (looks along −z, y up) for a robot camera at (x, y, z) heading `yaw` in a z-up world."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -59,23 +175,28 @@ def camera_pose(x: float, y: float, z: float, yaw: float) -> np.ndarray:
 
 
 class PyrenderRenderer:
-    """Builds the pyrender scene of a world under a condition once; renders any number of poses."""
+    """Builds the pyrender scene of a world under a condition once; renders any number of poses.
+
+    `batching`: "atlas" (default: one draw call per atlas page) or "per-material" (the previous
+    renderer, one draw call per material; the reference the atlas is compared with)."""
 
     name = "pyrender"
 
-    def __init__(self, world: World, condition: Condition, camera: CameraModel) -> None:
+    def __init__(self, world: World, condition: Condition, camera: CameraModel, batching: Batching = "atlas") -> None:
         import pyrender
 
-        self.world, self.condition, self.camera = world, condition, camera
+        self.world, self.condition, self.camera, self.batching = world, condition, camera, batching
         light = condition.resolved_lighting()
         self.scene = _ordered_scene_class()(ambient_light=np.array(light.ambient), bg_color=np.zeros(4))
         elements = apply_condition(world.elements, condition, world.plan.regions, clutter_material())
-        primitives = []
-        for name, batch in merge_by_material(world.boxes(elements)).items():
-            tex = pyrender.Texture(source=make_texture(world.materials[name]), source_channels="RGB")
-            mat = pyrender.MetallicRoughnessMaterial(baseColorTexture=tex, metallicFactor=0.0, roughnessFactor=0.85)
-            primitives.append(pyrender.Primitive(positions=batch.positions, normals=batch.normals,
-                                                 texcoord_0=batch.uvs, indices=batch.faces, material=mat))
+        boxes = world.boxes(elements)
+        k = camera.intrinsics
+        if batching == "atlas":
+            primitives = atlas_primitives(world, boxes, (k.width, k.height))
+        elif batching == "per-material":
+            primitives = per_material_primitives(world, boxes)
+        else:
+            raise ValueError(f"unknown batching {batching!r}")
         self.scene.add(pyrender.Mesh(primitives))
         if light.sun_intensity > 0:
             az, el = math.radians(light.sun_azimuth_deg), math.radians(light.sun_elevation_deg)
@@ -93,7 +214,6 @@ class PyrenderRenderer:
                 node = self.scene.add(pyrender.PointLight(color=np.array(light.lamp_colour),
                                                           intensity=light.lamp_intensity), name=f"lamp-{i}", pose=np.eye(4))
                 self.lamps.append(node)
-        k = camera.intrinsics
         self.cam_node = self.scene.add(pyrender.IntrinsicsCamera(k.fx, k.fy, k.cx, k.cy, znear=0.05, zfar=80.0))
         self._lights = np.array(world.lights)
 
@@ -109,7 +229,11 @@ class PyrenderRenderer:
     def render(self, poses: np.ndarray, depth: bool = False):
         """RGB uint8 images (and float32 depth in metres when `depth`) for (n, 4) poses x, y, z, yaw."""
         k = self.camera.intrinsics
-        ctx = _offscreen(k.width, k.height)
+        return self.render_in(_offscreen(k.width, k.height, atlas_shader=True), poses, depth)
+
+    def render_in(self, ctx, poses: np.ndarray, depth: bool = False):
+        """`render` in a given offscreen context (tests compare shader sets); the scene's buffers
+        then belong to that context."""
         colours, depths = [], []
         for x, y, z, yaw in np.asarray(poses, dtype=float):
             self._place_lamps(x, y)

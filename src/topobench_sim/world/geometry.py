@@ -85,7 +85,12 @@ def boxes_to_batch(boxes: list[Box]) -> MeshBatch:
 
 def merge_by_material(boxes: list[Box]) -> dict[str, MeshBatch]:
     """Geometry merged per material, materials in sorted order (same boxes, same buffers)."""
+    return {m: boxes_to_batch(group) for m, group in group_by_material(boxes).items()}
+
+
+def group_by_material(boxes: list[Box]) -> dict[str, list[Box]]:
+    """Boxes per material, materials in sorted order, boxes in their given order."""
     groups: dict[str, list[Box]] = {}
     for b in boxes:
         groups.setdefault(b.material, []).append(b)
-    return {m: boxes_to_batch(groups[m]) for m in sorted(groups)}
+    return {m: groups[m] for m in sorted(groups)}
