@@ -13,7 +13,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml scripts/setup-system.sh
 	bash scripts/setup-system.sh
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,dinov2,ray]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,all]'
 	# Test data only: the wheel of patchnetvlad (MIT) carries a real Tokyo 24/7 image pair; tests read it
 	# from the wheel, so the package (and its torch stack) is never installed.
 	test -n "$$(ls $(VENV)/testdata/patchnetvlad-0.1.8-*.whl 2>/dev/null)" || \

@@ -1,4 +1,4 @@
-# The paper's six baselines with the reference release's settings (shared/reference/baselines.md).
+# The paper's six baselines with the reference release's settings (docs/baselines.md).
 # Thresholds are swept over each mapper's score range (101 values); the operating points L_A.O.@90,
 # L_A.O.@99 and BLA_max are chosen on the validation cases. The release's tuned thresholds, for
 # comparison: GM τ = 0.5 (BLA_max) / 0.65 (L_A.O.@90); SM-Med 0.5 / 0.6; SM-All 0.45 / 0.6; PBU 0.3 / 0.65.

@@ -49,34 +49,17 @@ def topobench_process(*args, timeout: int = 1500, env: dict | None = None) -> Ra
     return Ran(r.returncode, r.stdout, r.stderr)
 
 
-TINY_SCENE = """name: tiny-corridor
-layout: corridor
-size: [24, 8]
-seed: 4
-rooms: 6
-furniture_density: 0.8
-camera: {width: 96, height: 72, fov_deg: 75, height_m: 1.3}
-unmapped: [corridor-2, room-4, room-5]
-twins: [{source: room-0, target: room-4, fidelity: 1.0}, {source: room-1, target: room-5, fidelity: 1.0},
-        {source: room-0, target: room-3, fidelity: 1.0}]
-"""
-TINY_GENERATOR = """name: tiny
-seed: 3
-scenes: [tiny-corridor.yaml]
-cases: {A+P: 2, P.O.: 4, A.O.: 2}
-max_rounds: 4
-whitening_dim: 16
-mapping_model: seqslam
-test_conditions: [{lighting: dusk}]
-"""
+TINY_SCENE = (Path(__file__).parents[1] / "scenes" / "tiny-corridor.yaml").read_text()
 
 
 def write_tiny_recipe(folder: Path) -> Path:
-    """A tiny generator recipe (one 24 × 8 m corridor world with an unmapped east end) in `folder`."""
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "tiny-corridor.yaml").write_text(TINY_SCENE)
-    (folder / "tiny.yaml").write_text(TINY_GENERATOR)
-    return folder / "tiny.yaml"
+    """The shipped `tiny` generator recipe (one 24 × 8 m corridor world with an unmapped east end) copied
+    into `folder`, its mapping model swapped for the cheap SeqSLAM thumbnail."""
+    from topobench_sim.recipes import copy_recipe
+
+    recipe = copy_recipe("tiny", folder, force=True)[0]
+    recipe.write_text(recipe.read_text() + "mapping_model: seqslam\n")
+    return recipe
 
 
 @pytest.fixture(scope="session")

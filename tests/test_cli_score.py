@@ -46,7 +46,7 @@ def test_sweep_prints_operating_points_and_json_has_all_three(example_split, cap
     assert len(doc["sweep"]) == 101 and doc["sweep"][0]["tau"] == 0.0
     assert doc["headline"] == "test cases at bla_max"
     out = run("score", str(example_split / "outcomes.csv"))
-    assert "## Operating points" in out.stdout and "## Per-threshold sweep" in out.stdout
+    assert "## Operating points" in out.stdout and "## Per-threshold sweep" not in out.stdout and "sweep.csv" in out.stdout
     assert "| bla_max |" in out.stdout
 
 

@@ -36,7 +36,7 @@ def run_dir(tmp_path_factory, ):
 
 def test_run_folder_has_every_artifact(run_dir):
     names = sorted(p.name for p in run_dir.iterdir())
-    assert names == ["curves.png", "predictions", "results.json", "run.json", "sweep.csv", "table.md", "table.tex"]
+    assert names == ["ambiguity.png", "curves.png", "predictions", "results.json", "run.json", "sweep.csv", "table.md", "table.tex"]
     res = read_results(run_dir)
     assert list(res.mappers) == ["gm", "sm-med", "sm-all", "pbu", "ratslam"]
     gm = res.mappers["gm"]

@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "topobench_sim"
 PURE = ["scoring", "ambiguity", "records.py", "mappers", "routes", "world/geometry.py", "world/geodesic.py",
         "world/layouts.py"]
 FORBIDDEN = ("topobench_sim.io", "topobench_sim.cli", "topobench_sim.commands", "topobench_sim.report",
-             "topobench_sim.viz", "topobench_sim.evaluate", "topobench_sim.generate", "matplotlib", "rerun", "argparse")
+             "topobench_sim.viz", "topobench_sim.evaluation", "topobench_sim.generate", "matplotlib", "rerun", "argparse")
 MAX_FUNCTION_LINES = 60  # longer only with a comment saying why (`# long: …` on the def line)
 
 

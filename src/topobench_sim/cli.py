@@ -8,7 +8,7 @@ import logging
 import sys
 from types import ModuleType
 
-from topobench_sim import __version__
+from topobench_sim.version import __version__
 from topobench_sim.commands import GROUPS, TOP
 from topobench_sim.commands.common import Formatter
 from topobench_sim.errors import InputError
@@ -21,38 +21,43 @@ FLOW = ("the whole flow (what `make demo` runs):\n"
         "each command's --help has its own examples")
 
 
-def _add(sub, cmd: ModuleType) -> None:
-    """One command module as a subcommand: its help, description, examples, parent options and arguments."""
+def _add(sub, cmd: ModuleType, words: frozenset[str] | None) -> None:
+    """One command module as a subcommand: its help, description, examples, parent options and arguments
+    (the arguments only when `words`, the command line, names it: building every parser would import
+    every command's libraries, and `topobench score` should start in a fraction of a second)."""
     examples = cmd.EXAMPLES
     epilog = ("example:\n" if len(examples) == 1 else "examples:\n") + "\n".join(f"  {e}" for e in examples)
     description = getattr(cmd, "DESCRIPTION", "") or cmd.HELP[:1].upper() + cmd.HELP[1:] + "."
     p = sub.add_parser(cmd.NAME, parents=[make() for make in getattr(cmd, "PARENTS", ())], formatter_class=Formatter,
                        help=cmd.HELP, description=description, epilog=epilog)
-    cmd.add_arguments(p)
+    if words is None or cmd.NAME in words:
+        cmd.add_arguments(p)
     p.set_defaults(func=cmd.run)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every subcommand, each with an example in its help."""
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of every subcommand, each with an example in its help; given `argv`, only
+    the subcommand it names gets its arguments."""
+    words = None if argv is None else frozenset(argv)
     parser = argparse.ArgumentParser(prog="topobench", formatter_class=Formatter,
                                      description="Benchmark topological mappers under perceptual aliasing.", epilog=FLOW)
     parser.add_argument("--version", action="version", version=f"topobench {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for cmd in TOP:
-        _add(sub, cmd)
+        _add(sub, cmd, words)
     for name, (help_text, cmds) in GROUPS.items():
         group = sub.add_parser(name, help=help_text, description=help_text[:1].upper() + help_text[1:] + ".")
         inner = group.add_subparsers(dest=f"{name}_command", required=True, metavar="COMMAND")
         for cmd in cmds:
-            _add(inner, cmd)
+            _add(inner, cmd, words)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    args = build_parser(argv).parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
     try:

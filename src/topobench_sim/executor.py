@@ -9,6 +9,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from topobench_sim.extras import require
+
 EXECUTORS = ("local", "ray")
 
 
@@ -26,6 +28,8 @@ class Executor:
             raise ValueError(f"unknown executor {self.kind!r}; use one of {', '.join(EXECUTORS)}")
         if self.jobs < 1:
             raise ValueError("jobs must be at least 1")
+        if self.kind == "ray":
+            require("ray", "--executor ray")
 
 
 def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], executor: Executor, *, label: str, unit: str,

@@ -12,7 +12,8 @@ import numpy as np
 
 from topobench_sim.executor import Executor, run_tasks
 from topobench_sim.io.split_view import SplitData
-from topobench_sim.mappers import get_mapper
+from topobench_sim.errors import InputError
+from topobench_sim.mappers import Mapper, get_mapper
 
 REFERENCE = "reference"  # as a model name: the split's own typing model (circular for learned mappers: DESIGN §3)
 
@@ -35,17 +36,42 @@ def split_datas(split_paths: Sequence[Path], model: str, progress: bool = True) 
     return [SplitData(p, *prepare_split_model(p, None if model == REFERENCE else model, progress)) for p in split_paths]
 
 
-def fitted_mapper(name: str, params: dict, data: SplitData):
-    """A mapper by name, fitted on the split's training images when it learns from appearance."""
-    mapper = get_mapper(name, **params)
+@dataclass(frozen=True)
+class MapperSpec:
+    """Which mapper to run: a registered one by name with its parameters, or a mapper object (the
+    Python API's own mappers; `params` then only records what the object says of itself)."""
+
+    name: str
+    params: dict
+    obj: Mapper | None = None
+
+    def build(self) -> Mapper:
+        """The mapper, not yet fitted."""
+        return self.obj if self.obj is not None else get_mapper(self.name, **self.params)
+
+    @classmethod
+    def of(cls, mapper: "str | Mapper | MapperSpec", params: dict | None = None) -> "MapperSpec":
+        """A spec from a registered name (with parameters), a mapper object, or a spec."""
+        if isinstance(mapper, MapperSpec):
+            return mapper
+        if isinstance(mapper, str):
+            return cls(mapper, dict(params or {}))
+        if not isinstance(mapper, Mapper):
+            raise InputError(repr(mapper), "not a mapper", "give a name, or an object with name, score_range and run()")
+        return cls(str(mapper.name), {"object": repr(mapper)}, mapper)
+
+
+def fitted_mapper(spec: MapperSpec, data: SplitData) -> Mapper:
+    """The mapper, fitted on the split's training images when it learns from appearance."""
+    mapper = spec.build()
     fit = getattr(mapper, "fit", None)
     return fit(data.training()) if callable(fit) else mapper
 
 
 def _run_cases(args) -> list[CaseRun]:
-    split_path, model_id, root, mapper_name, params, taus, case_ids = args
+    split_path, model_id, root, spec, taus, case_ids = args
     data = SplitData(split_path, model_id, root)
-    mapper = fitted_mapper(mapper_name, params, data)
+    mapper = fitted_mapper(spec, data)
     by_id = {c.id: c for c in data.split.cases}
     out = []
     for cid in case_ids:
@@ -54,7 +80,7 @@ def _run_cases(args) -> list[CaseRun]:
     return out
 
 
-def run_mapper(splits: Sequence[SplitData], name: str, params: dict, taus: np.ndarray,
+def run_mapper(splits: Sequence[SplitData], spec: MapperSpec, taus: np.ndarray,
                executor: Executor = Executor(), progress: bool = True) -> list[CaseRun]:
     """Every case of every split through one mapper; results in split then case order."""
     tasks = []
@@ -63,7 +89,7 @@ def run_mapper(splits: Sequence[SplitData], name: str, params: dict, taus: np.nd
         ids = [c.id for c in sd.split.cases]
         chunk = max(1, len(ids) // (workers * 4)) if workers > 1 else len(ids)
         for k in range(0, len(ids), chunk):
-            tasks.append((str(sd.path), sd.model_id, str(sd.root), name, params, taus, ids[k:k + chunk]))
-    results = run_tasks(_run_cases, tasks, executor, label=name, unit="case", weights=[len(t[6]) for t in tasks],
+            tasks.append((str(sd.path), sd.model_id, str(sd.root), spec, taus, ids[k:k + chunk]))
+    results = run_tasks(_run_cases, tasks, executor, label=spec.name, unit="case", weights=[len(t[5]) for t in tasks],
                         progress=progress)
     return [r for chunk in results for r in chunk]

@@ -168,6 +168,29 @@ def test_stride_and_the_drop_report(tmp_path):
     assert np.all(np.diff(s) >= 1.0 - 1e-6)
 
 
+def test_time_offset_and_gap_limit_change_the_association_and_say_so(tmp_path):
+    # The camera clock runs 30 s ahead of the ground truth's, and the ground truth has a 1 s hole.
+    root = tmp_path / "seq"
+    write_tum_like(root, "rgb.txt", "rgb")
+    gt = (root / "groundtruth.txt").read_text().splitlines()
+    (root / "groundtruth.txt").write_text("\n".join(gt[:40] + gt[50:]) + "\n")
+    lines = [ln.split() for ln in (root / "rgb.txt").read_text().splitlines()]
+    (root / "rgb.txt").write_text("".join(f"{float(t) + 30:.6f} {rel}\n" for t, rel in lines))
+    r = run("import", "tum", root, "--out", tmp_path / "a")
+    assert r.returncode == 2 and "0 frames left" in r.stderr  # every image outside the ground truth's span
+    r = run("import", "tum", root, "--out", tmp_path / "b", "--time-offset", "-30")
+    assert r.returncode == 0, r.stderr
+    assert "image time stamps shifted by -30 s (--time-offset)" in r.stdout
+    held = int(next(ln for ln in r.stdout.splitlines() if "ground-truth gap over 0.5 s" in ln).split()[1].rstrip(":"))
+    assert held > 0  # the hole drops the frames inside it
+    r = run("import", "tum", root, "--out", tmp_path / "c", "--time-offset", "-30", "--max-gap", "1.5")
+    assert r.returncode == 0, r.stderr
+    assert "ground-truth gap limit 1.5 s instead of 0.5 s (--max-gap)" in r.stdout
+    assert len(read_traversal(tmp_path / "c").frames) == len(read_traversal(tmp_path / "b").frames) + held
+    r = run("import", "rellis3d", root, "--out", tmp_path / "d", "--max-gap", "1")
+    assert r.returncode == 2 and "--max-gap: is not an option of the rellis3d format" in r.stderr
+
+
 @pytest.mark.parametrize("damage,expected", [
     ("missing_gt", "groundtruth.txt: file not found"),
     ("nan_pose", "NaN or infinite pose"),

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from topobench_sim.errors import InputError
-from topobench_sim.evaluate import load_suite
+from topobench_sim.evaluation import load_suite
 from topobench_sim.generate.recipe import load_generator
 from topobench_sim.io.outcomes import read_outcomes, read_predictions
 from topobench_sim.io.split import read_split

@@ -6,7 +6,7 @@ import pytest
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.results import read_results
-from topobench_sim.score import score_file, write_score_run
+from topobench_sim.score_files import score_file, write_score_run
 
 
 def test_results_round_trip(example_split, tmp_path):

@@ -13,7 +13,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from topobench_sim import __version__
+from topobench_sim.version import __version__
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import link_or_copy, staged_dir
 from topobench_sim.io.traversal import write_traversal
@@ -44,10 +44,12 @@ class ImportReport:
     found: str = ""
     kept: int = 0
     dropped: Counter = field(default_factory=Counter)
+    notes: list[str] = field(default_factory=list)  # what the import options changed
 
     def lines(self) -> list[str]:
         """Human-readable summary."""
         out = [f"layout: {self.found}"] if self.found else []
+        out += self.notes
         out.append(f"kept {self.kept} frames")
         out += [f"dropped {n}: {why}" for why, n in sorted(self.dropped.items()) if n]
         return out
@@ -66,11 +68,18 @@ def check_track(t: np.ndarray, xyz: np.ndarray, path: Path, quat: np.ndarray | N
 
 
 def associate(image_t: np.ndarray, track: PoseTrack, max_gap: float = MAX_GAP_S,
-              report: ImportReport | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pose at each image time: linear interpolation of position and slerp of rotation between the
-    bracketing ground-truth poses. Returns (kept mask, xyz (k, 3), yaw (k,) or NaN without rotation)."""
+              report: ImportReport | None = None, time_offset: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pose at each image time (plus `time_offset`, the camera clock's lag behind the ground truth's):
+    linear interpolation of position and slerp of rotation between the bracketing ground-truth poses,
+    none where they are more than `max_gap` apart. Returns (kept mask, xyz (k, 3), yaw (k,) or NaN)."""
     report = report or ImportReport()
-    t = np.asarray(image_t, float)
+    if not (math.isfinite(max_gap) and max_gap > 0) or not math.isfinite(time_offset):
+        raise InputError("--max-gap" if not max_gap > 0 else "--time-offset", "must be a finite number (gap > 0)")
+    if time_offset:
+        report.notes.append(f"image time stamps shifted by {time_offset:+g} s (--time-offset)")
+    if max_gap != MAX_GAP_S:
+        report.notes.append(f"ground-truth gap limit {max_gap:g} s instead of {MAX_GAP_S:g} s (--max-gap)")
+    t = np.asarray(image_t, float) + time_offset
     outside = (t < track.t[0]) | (t > track.t[-1])
     idx = np.clip(np.searchsorted(track.t, t, side="right"), 1, len(track.t) - 1)
     gap = track.t[idx] - track.t[idx - 1]
@@ -191,3 +200,8 @@ class Format:
     importer: Callable
     summary: str
     options: tuple[Option, ...] = ()
+
+
+TIME_OPTIONS = (Option("max_gap", f"drop frames whose bracketing ground-truth poses are farther apart than this "
+                       f"(s; default {MAX_GAP_S:g})", float),
+                Option("time_offset", "add this to every image time stamp before association (s; default 0)", float))

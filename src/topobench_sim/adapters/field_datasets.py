@@ -11,8 +11,8 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
-                                         default_intrinsics, image_size, write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (MAX_GAP_S, TIME_OPTIONS, Format, ImportReport, Option, PoseTrack, associate,
+                                         check_track, default_intrinsics, image_size, write_imported, yaw_from_travel)
 from topobench_sim.adapters.interchange import _check_images, _images_list, _rows, read_tum
 from topobench_sim.errors import InputError
 
@@ -46,7 +46,8 @@ def _read_ins(path: Path, header: list[str]) -> PoseTrack:
 
 
 def import_robotcar(root: Path, out: Path, *, camera: str = "centre", force: bool = False,
-                    stride_m: float | None = None, report: ImportReport | None = None, **_):
+                    stride_m: float | None = None, report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                    time_offset: float = 0.0, **_):
     """`<date>/stereo/<camera>/<t_us>.png` (Bayer), `stereo.timestamps`, `gps/rtk.csv` or `gps/ins.csv`."""
     root = Path(root)
     rtk, ins = root / "gps" / "rtk.csv", root / "gps" / "ins.csv"
@@ -59,7 +60,7 @@ def import_robotcar(root: Path, out: Path, *, camera: str = "centre", force: boo
         raise InputError(stamps, "timestamps out of order", "sort by time")
     files = [root / "stereo" / camera / f"{t}.png" for t in t_us]
     _check_images(files, stamps)
-    keep, xyz, yaw = associate(t_us * 1e-6, track, report=report)
+    keep, xyz, yaw = associate(t_us * 1e-6, track, max_gap, report, time_offset)
     files = [f for f, k in zip(files, keep) if k]
     w, h = image_size(files[0])
     return write_imported(out, root.name, "robotcar", root.name, f"Oxford RobotCar {root.name}",
@@ -69,7 +70,8 @@ def import_robotcar(root: Path, out: Path, *, camera: str = "centre", force: boo
 
 
 def import_rawseeds(root: Path, out: Path, *, camera: str = "FRONTAL", force: bool = False,
-                    stride_m: float | None = None, report: ImportReport | None = None, **_):
+                    stride_m: float | None = None, report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                    time_offset: float = 0.0, **_):
     """`<session>/FRONTAL/FRONTAL_<sec>.<usec>.png` and `<Session>-GT-extended.csv` (else `-GROUNDTRUTH.csv`):
     `ts,x,y,theta` then a 3×3 covariance."""
     root = Path(root)
@@ -90,7 +92,7 @@ def import_rawseeds(root: Path, out: Path, *, camera: str = "FRONTAL", force: bo
     if not found:
         raise InputError(root / camera, f"no {camera}_<sec>.<usec>.png images")
     t = np.array([f[0] for f in found])
-    keep, xyz_i, yaw = associate(t, track, report=report)
+    keep, xyz_i, yaw = associate(t, track, max_gap, report, time_offset)
     files = [f[1] for f, k in zip(found, keep) if k]
     w, h = image_size(files[0])
     return write_imported(out, root.name, "bicocca" if "bicocca" in root.name.lower() else root.name, root.name,
@@ -145,7 +147,8 @@ def import_rellis3d(root: Path, out: Path, *, force: bool = False, stride_m: flo
 
 
 def import_rover(root: Path, out: Path, *, camera: str | None = None, force: bool = False,
-                 stride_m: float | None = None, report: ImportReport | None = None, **_):
+                 stride_m: float | None = None, report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                 time_offset: float = 0.0, **_):
     """A ROVER recording in any published variant: `pi_cam/` or `picam/`, `realsense_D435i/` or `d435i/`,
     each with `rgb.txt`; ground truth `groundtruth.txt`, `ground_truth.txt` (TUM columns) or
     `groundtruth/groundtruth.csv` (`t,x,y,z`); position only, so yaw comes from travel."""
@@ -169,7 +172,7 @@ def import_rover(root: Path, out: Path, *, camera: str | None = None, force: boo
     report.found = f"ROVER {cam.name}/rgb.txt + {gt.relative_to(root)}"
     t, files = _images_list(cam / "rgb.txt", cam)
     _check_images(files, cam / "rgb.txt")
-    keep, xyz, _ = associate(t, track, report=report)
+    keep, xyz, _ = associate(t, track, max_gap, report, time_offset)
     files = [f for f, k in zip(files, keep) if k]
     yaw = yaw_from_travel(xyz)
     w, h = image_size(files[0])
@@ -180,10 +183,10 @@ def import_rover(root: Path, out: Path, *, camera: str | None = None, force: boo
 
 FORMATS = (
     Format("robotcar", import_robotcar, "Oxford RobotCar: <date>/stereo/<camera>/, stereo.timestamps, gps/rtk.csv or gps/ins.csv",
-           (Option("camera", "RobotCar camera (default centre)"),)),
+           (Option("camera", "RobotCar camera (default centre)"),) + TIME_OPTIONS),
     Format("rawseeds", import_rawseeds, "Rawseeds: <session>/FRONTAL/ and <Session>-GT-extended.csv (or -GROUNDTRUTH.csv)",
-           (Option("camera", "Rawseeds camera (default FRONTAL)"),)),
+           (Option("camera", "Rawseeds camera (default FRONTAL)"),) + TIME_OPTIONS),
     Format("rellis3d", import_rellis3d, "RELLIS-3D sequence: pylon_camera_node/ and poses.txt"),
     Format("rover", import_rover, "ROVER recording: pi_cam/ or d435i/ images and groundtruth/groundtruth.csv",
-           (Option("camera", "ROVER camera folder (default: the first)"),)),
+           (Option("camera", "ROVER camera folder (default: the first)"),) + TIME_OPTIONS),
 )

@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 from topobench_sim.adapters.core import Format, ImportReport, Option, default_intrinsics, write_imported  # noqa: E402
 from topobench_sim.adapters.interchange import _rows  # noqa: E402
 from topobench_sim.errors import InputError  # noqa: E402
+from topobench_sim.extras import require  # noqa: E402
 
 
 def habitat_to_ours(xyz_h: np.ndarray, quat_h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -38,6 +39,7 @@ def import_habitat(scene: Path, out: Path, *, poses: Path | None = None, width: 
                    report: ImportReport | None = None, **_):
     """Render the TUM trajectory `poses` (default: `<scene>.traj.txt`) through the `.glb` scene, with
     our renderer (pyrender) or with habitat-sim itself (`renderer="habitat"`, where it is installed)."""
+    require("sim", "topobench import habitat")
     scene = Path(scene)
     if not scene.is_file() or scene.suffix.lower() != ".glb":
         raise InputError(scene, "not a .glb scene file", "point at the scene's .glb")

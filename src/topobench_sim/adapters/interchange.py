@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
-                                         default_intrinsics, image_size, write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (MAX_GAP_S, TIME_OPTIONS, Format, ImportReport, Option, PoseTrack, associate,
+                                         check_track, default_intrinsics, image_size, write_imported, yaw_from_travel)
 from topobench_sim.errors import InputError
 
 
@@ -91,8 +91,9 @@ def _check_images(files: list[Path], listing: Path) -> None:
             raise InputError(listing, f"image {f.name} is listed but absent", "re-download the sequence")
 
 
-def _finish(out, name, env, condition, source, licence, t, files, track, force, stride_m, report, fov=69.0):
-    keep, xyz, yaw = associate(t, track, report=report)
+def _finish(out, name, env, condition, source, licence, t, files, track, force, stride_m, report, fov=69.0,
+            max_gap=MAX_GAP_S, time_offset=0.0):
+    keep, xyz, yaw = associate(t, track, max_gap, report, time_offset)
     files = [f for f, k in zip(files, keep) if k]
     if np.isnan(yaw).all():
         yaw = yaw_from_travel(xyz)
@@ -102,18 +103,21 @@ def _finish(out, name, env, condition, source, licence, t, files, track, force, 
 
 
 def import_tum(root: Path, out: Path, *, force: bool = False, stride_m: float | None = None, env: str | None = None,
-               condition: str = "unknown", licence: str = "see dataset", report: ImportReport | None = None):
+               condition: str = "unknown", licence: str = "see dataset", report: ImportReport | None = None,
+               max_gap: float = MAX_GAP_S, time_offset: float = 0.0):
     """A TUM RGB-D-style sequence: `rgb.txt` (`<t> rgb/<t>.png`) and `groundtruth.txt` (TUM)."""
     root = Path(root)
     report = report or ImportReport(found="TUM: rgb.txt + groundtruth.txt")
     t, files = _images_list(root / "rgb.txt", root)
     _check_images(files, root / "rgb.txt")
     return _finish(out, root.name, env or root.name, condition, f"TUM {root}", licence, t, files,
-                   read_tum(root / "groundtruth.txt"), force, stride_m, report)
+                   read_tum(root / "groundtruth.txt"), force, stride_m, report,
+                   max_gap=max_gap, time_offset=time_offset)
 
 
 def import_openloris(root: Path, out: Path, *, force: bool = False, stride_m: float | None = None,
-                     report: ImportReport | None = None, **_):
+                     report: ImportReport | None = None, max_gap: float = MAX_GAP_S, time_offset: float = 0.0,
+                     **_):
     """OpenLORIS-Scene sequence folder (e.g. office1-1/): `color.txt`, `color/<t>.png`, `groundtruth.txt`."""
     root = Path(root)
     report = report or ImportReport(found="OpenLORIS: color.txt + groundtruth.txt")
@@ -121,11 +125,13 @@ def import_openloris(root: Path, out: Path, *, force: bool = False, stride_m: fl
     _check_images(files, root / "color.txt")
     env = root.name.split("-")[0].rstrip("0123456789") or root.name
     return _finish(out, root.name, env, root.name, f"OpenLORIS-Scene {root.name}", "CC BY-NC-SA 4.0 (OpenLORIS-Scene)",
-                   t, files, read_tum(root / "groundtruth.txt"), force, stride_m, report, fov=69.4)
+                   t, files, read_tum(root / "groundtruth.txt"), force, stride_m, report, fov=69.4,
+                   max_gap=max_gap, time_offset=time_offset)
 
 
 def import_kitti(root: Path, out: Path, *, sequence: str = "00", camera: str = "image_0", force: bool = False,
-                 stride_m: float | None = None, report: ImportReport | None = None, **_):
+                 stride_m: float | None = None, report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                 time_offset: float = 0.0, **_):
     """KITTI odometry: `poses/XX.txt`, `sequences/XX/times.txt`, `sequences/XX/image_0/000000.png`."""
     root = Path(root)
     report = report or ImportReport(found=f"KITTI odometry sequence {sequence}, {camera}")
@@ -134,11 +140,13 @@ def import_kitti(root: Path, out: Path, *, sequence: str = "00", camera: str = "
     files = [seq / camera / f"{i:06d}.png" for i in range(len(track.t))]
     _check_images(files, seq / camera)
     return _finish(out, f"kitti-{sequence}", f"kitti-{sequence}", "unknown", f"KITTI odometry {sequence}",
-                   "CC BY-NC-SA 3.0 (KITTI)", track.t, files, track, force, stride_m, report, fov=81.0)
+                   "CC BY-NC-SA 3.0 (KITTI)", track.t, files, track, force, stride_m, report, fov=81.0,
+                   max_gap=max_gap, time_offset=time_offset)
 
 
 def import_euroc(root: Path, out: Path, *, camera: str = "cam0", force: bool = False, stride_m: float | None = None,
-                 report: ImportReport | None = None, **_):
+                 report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                 time_offset: float = 0.0, **_):
     """EuRoC/ASL: `mav0/<cam>/data.csv` (`#timestamp [ns],filename`), `mav0/<cam>/data/`, and
     `mav0/state_groundtruth_estimate0/data.csv`."""
     root = Path(root)
@@ -160,11 +168,13 @@ def import_euroc(root: Path, out: Path, *, camera: str = "cam0", force: bool = F
     _check_images(files, listing)
     track = read_euroc_gt(root / "mav0" / "state_groundtruth_estimate0" / "data.csv")
     return _finish(out, root.name, root.name, "unknown", f"EuRoC {root.name}", "see dataset", np.array(t), files,
-                   track, force, stride_m, report)
+                   track, force, stride_m, report,
+                   max_gap=max_gap, time_offset=time_offset)
 
 
 def import_folder(root: Path, out: Path, *, poses: Path | None = None, pose_format: str = "tum", force: bool = False,
-                  stride_m: float | None = None, report: ImportReport | None = None, **_):
+                  stride_m: float | None = None, report: ImportReport | None = None, max_gap: float = MAX_GAP_S,
+                  time_offset: float = 0.0, **_):
     """A folder of images named by their time stamp in seconds (`<t>.png`/`.jpg`) and a pose file
     (TUM or EuRoC; default `poses.txt` beside the images)."""
     root = Path(root)
@@ -177,17 +187,20 @@ def import_folder(root: Path, out: Path, *, poses: Path | None = None, pose_form
     track = read_tum(pose_path) if pose_format == "tum" else read_euroc_gt(pose_path)
     report = report or ImportReport(found=f"folder of images + {pose_format} poses {pose_path.name}")
     return _finish(out, root.name, root.name, "unknown", f"folder {root}", "see dataset",
-                   np.array([float(p.stem) for p in files]), files, track, force, stride_m, report)
+                   np.array([float(p.stem) for p in files]), files, track, force, stride_m, report,
+                   max_gap=max_gap, time_offset=time_offset)
 
 
 FORMATS = (
-    Format("openloris", import_openloris, "OpenLORIS-Scene sequence folder: color.txt, color/, groundtruth.txt"),
-    Format("tum", import_tum, "TUM RGB-D: rgb.txt, groundtruth.txt"),
+    Format("openloris", import_openloris, "OpenLORIS-Scene sequence folder: color.txt, color/, groundtruth.txt",
+           TIME_OPTIONS),
+    Format("tum", import_tum, "TUM RGB-D: rgb.txt, groundtruth.txt", TIME_OPTIONS),
     Format("kitti", import_kitti, "KITTI odometry: poses/XX.txt, sequences/XX/{times.txt,image_0/}",
-           (Option("sequence", "KITTI sequence (default 00)"), Option("camera", "KITTI camera folder (default image_0)"))),
+           (Option("sequence", "KITTI sequence (default 00)"), Option("camera", "KITTI camera folder (default image_0)"))
+           + TIME_OPTIONS),
     Format("euroc", import_euroc, "EuRoC/ASL: mav0/cam0/data.csv, mav0/state_groundtruth_estimate0/data.csv",
-           (Option("camera", "EuRoC camera (default cam0)"),)),
+           (Option("camera", "EuRoC camera (default cam0)"),) + TIME_OPTIONS),
     Format("folder", import_folder, "images named <seconds>.png and a TUM (or EuRoC) pose file",
            (Option("poses", "pose file (default poses.txt beside the images)", Path),
-            Option("pose_format", "pose file format (default tum)", str, ("tum", "euroc")))),
+            Option("pose_format", "pose file format (default tum)", str, ("tum", "euroc"))) + TIME_OPTIONS),
 )

@@ -10,9 +10,10 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from topobench_sim.adapters.core import (Format, ImportReport, Option, PoseTrack, associate, check_track,
-                                         default_intrinsics, write_imported, yaw_from_travel)
+from topobench_sim.adapters.core import (MAX_GAP_S, TIME_OPTIONS, Format, ImportReport, Option, PoseTrack, associate,
+                                         check_track, default_intrinsics, write_imported, yaw_from_travel)
 from topobench_sim.errors import InputError
+from topobench_sim.extras import require
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 POSE_TYPES = ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovarianceStamped", "nav_msgs/msg/Odometry",
@@ -97,8 +98,10 @@ def _messages(reader, img_con, pose_con, tmp: Path, path: Path):
 
 
 def import_rosbag(path: Path, out: Path, *, image_topic: str | None = None, pose_topic: str | None = None,
-                  force: bool = False, stride_m: float | None = None, report: ImportReport | None = None, **_):
+                  force: bool = False, stride_m: float | None = None, report: ImportReport | None = None,
+                  max_gap: float = MAX_GAP_S, time_offset: float = 0.0, **_):
     """Import one bag (a ROS 1 `.bag` file or a ROS 2 bag folder)."""
+    require("ros", "topobench import rosbag")
     from rosbags.highlevel import AnyReader
 
     path = Path(path)
@@ -124,7 +127,7 @@ def import_rosbag(path: Path, out: Path, *, image_topic: str | None = None, pose
         track = PoseTrack(pt, pxyz, Rotation.from_quat(pq) if has_rot else None)
         if np.any(np.diff(it) < 0):
             raise InputError(path, f"topic {img_con.topic}: image time stamps out of order")
-        keep, kxyz, yaw = associate(it, track, report=report)
+        keep, kxyz, yaw = associate(it, track, max_gap, report, time_offset)
         kept = [f for f, k in zip(files, keep) if k]
         if np.isnan(yaw).all():
             yaw = yaw_from_travel(kxyz)
@@ -136,5 +139,5 @@ def import_rosbag(path: Path, out: Path, *, image_topic: str | None = None, pose
 FORMATS = (
     Format("rosbag", import_rosbag, "any ROS 1 .bag or ROS 2 bag folder (images and poses by topic)",
            (Option("image_topic", "image topic (default: the first of a known image type)"),
-            Option("pose_topic", "pose topic (default: the first of a known pose type)"))),
+            Option("pose_topic", "pose topic (default: the first of a known pose type)")) + TIME_OPTIONS),
 )

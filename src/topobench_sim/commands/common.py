@@ -11,7 +11,13 @@ from topobench_sim.errors import InputError
 
 
 class Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """Keep the descriptions' line breaks and show every default."""
+    """Keep the descriptions' line breaks and show every default that says something (not None, not
+    an unset flag, not a required option's)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False or action.required:
+            return action.help
+        return super()._get_help_string(action)
 
 
 def _parent(add: Callable[[argparse.ArgumentParser], None]) -> Callable[[], argparse.ArgumentParser]:
@@ -54,3 +60,14 @@ def names(text: str | None) -> list[str]:
 def path_arg(p: argparse.ArgumentParser, name: str, help: str, required: bool = True) -> None:
     """An `--out`-like path option."""
     p.add_argument(name, type=Path, required=required, default=None, help=help)
+
+
+def figure_formats(text: str) -> tuple[str, ...]:
+    """The figure formats of a `--format png,pdf,svg` option."""
+    from topobench_sim.report.plots import FORMATS
+
+    chosen = tuple(names(text))
+    bad = [f for f in chosen if f not in FORMATS] or ([] if chosen else ["(none)"])
+    if bad:
+        raise InputError("--format", f"unknown figure format {bad[0]!r}", f"use {', '.join(FORMATS)}")
+    return chosen

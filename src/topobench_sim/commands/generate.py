@@ -21,7 +21,7 @@ PARENTS = (EXECUTOR, QUIET)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recipe", type=Path)
+    p.add_argument("recipe", help="generator recipe: a path, or a shipped name (topobench recipes list)")
     p.add_argument("--out", type=Path, required=True, help="split folder")
     p.add_argument("--data", type=Path, default=None, help="downloaded dataset root, for generators/real-*.yaml recipes")
     p.add_argument("--force", action="store_true", help="discard an existing split and start over")

@@ -36,8 +36,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
             seen.setdefault(o.flag, []).append((name, o))
     for flag, uses in seen.items():
         o = uses[0][1]
+        helps = {u.help for _, u in uses}
+        text = (f"{o.help} ({', '.join(n for n, _ in uses)})" if len(helps) == 1
+                else "; ".join(f"{n}: {u.help}" for n, u in uses))
         p.add_argument(flag, dest=o.name, type=o.type, default=argparse.SUPPRESS, choices=o.choices,
-                       help="; ".join(f"{n}: {u.help}" for n, u in uses))  # unset: the format's own default
+                       help=text)  # unset: the format's own default
 
 
 def run(args: argparse.Namespace) -> int:

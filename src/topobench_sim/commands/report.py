@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from topobench_sim.commands.common import FORCE
+from topobench_sim.commands.common import FORCE, figure_formats
 
 NAME = "report"
 HELP = "compare runs: one table, one set of curves, an HTML page"
@@ -18,12 +18,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="folder for index.html, table.md, table.tex, curves.png")
     p.add_argument("--title", default="TOPO-Bench-Sim report")
     p.add_argument("--worst", type=int, default=4, help="failures shown per mapper")
+    p.add_argument("--format", default="png", help="figure formats, comma-separated: png, pdf, svg")
 
 
 def run(args: argparse.Namespace) -> int:
     from topobench_sim.report.compare import write_report
 
-    table, strips = write_report(args.runs, args.out, args.title, args.worst, args.force)
+    table, strips = write_report(args.runs, args.out, args.title, args.worst, args.force, figure_formats(args.format))
     print(table, end="")
-    print(f"\nwrote {args.out}/index.html, table.md, table.tex, curves.png and {strips} failure strips")
+    print(f"\nwrote {args.out}/index.html, table.md, table.tex, curves, ambiguity and {strips} failure strips")
     return 0

@@ -16,7 +16,8 @@ EXAMPLES = ("topobench score outcomes.csv",
 DESCRIPTION = ("Score a CSV of outcomes (case_id,type,success[,role,tau]) or, with --split, of\n"
                "predictions (case_id,tau,prediction) against a split's ground truth. Prints accuracy\n"
                "per type with 95% Jeffreys intervals and BLA; for a τ sweep also the operating points\n"
-               "L_A.O.@0.90, L_A.O.@0.99 and BLA_max (chosen on val cases, applied to test cases).")
+               "L_A.O.@0.90, L_A.O.@0.99 and BLA_max (chosen on val cases, applied to test cases);\n"
+               "--out writes the per-τ sweep too.")
 PARENTS = (FORCE,)
 
 
@@ -29,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from topobench_sim.report.tables import summary_markdown
-    from topobench_sim.score import score_file, write_score_run
+    from topobench_sim.score_files import score_file, write_score_run
 
     summary = score_file(args.file, args.split)
     if args.out is not None:
@@ -37,7 +38,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary.to_json(), indent=2))
     else:
-        print(summary_markdown(summary), end="")
+        print(summary_markdown(summary, sweep=False), end="")
         if args.out is not None:
-            print(f"\nwrote {args.out}/results.json, sweep.csv, table.md")
+            print(f"\nwrote {args.out}/results.json, sweep.csv, table.md (with the per-τ sweep)")
+        elif summary.sweep:
+            print("\nthe per-τ sweep: --out DIR writes it to sweep.csv and table.md, --json prints it")
     return 0

@@ -23,7 +23,8 @@ PARENTS = (FORCE,)
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("split", type=Path)
-    p.add_argument("--against", type=Path, default=None, help="pinned manifest (default: the split's manifest.json)")
+    p.add_argument("--against", default=None, help="pinned manifest: a path, or the shipped recipe it pins "
+                   "(topobench-sim); default: the split's manifest.json")
     p.add_argument("--pin", type=Path, default=None, help="write the split's pinned manifest here instead")
 
 
@@ -35,7 +36,9 @@ def run(args: argparse.Namespace) -> int:
         pinned = write_pinned(args.split, args.pin, args.force)
         print(f"pinned {len(pinned['groups'])} entries ({pinned['files']} files) of {args.split} → {args.pin}")
         return 0
-    lines, ok = verify_split(args.split, args.against)
+    from topobench_sim.recipes import pinned_manifest
+
+    lines, ok = verify_split(args.split, pinned_manifest(args.against) if args.against else None)
     for line in lines:
         print(line)
     return 0 if ok else 1

@@ -23,6 +23,7 @@ from topobench_sim.ambiguity.roles import environment_roles, uses_environment_ro
 from topobench_sim.ambiguity.window import Poses
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
+from topobench_sim.extras import require
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
 from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
@@ -241,6 +242,7 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.split_models import whitened_model, whitening_path
 
+    require("sim", "topobench generate")
     recipe = load_generator(recipe_path)
     out = Path(out)
     _prepare_out(out, recipe, force)

@@ -40,16 +40,20 @@ class RealRecipe:
     stride_m: float | None = None
 
 
-def is_real_recipe(path: Path) -> bool:
+def is_real_recipe(path: Path | str) -> bool:
     """A generator recipe that names a dataset `source` rebuilds a real split."""
-    data = load_yaml(path, "recipe", "generators/")
+    from topobench_sim.recipes import resolve
+
+    data = load_yaml(resolve("generator", path), "recipe", "generators/")
     return isinstance(data, dict) and "source" in data
 
 
-def load_real(path: Path) -> RealRecipe:
-    """Read and validate a real-split recipe."""
+def load_real(path: Path | str) -> RealRecipe:
+    """Read and validate a real-split recipe (a path, or the name of a shipped one)."""
     from topobench_sim.adapters import formats
+    from topobench_sim.recipes import resolve
 
+    path = resolve("generator", path)
     f = Fields(load_yaml(path, "recipe", "generators/"), path)
     f.reject_unknown(_KEYS)
     pairs = []

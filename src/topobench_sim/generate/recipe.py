@@ -94,6 +94,8 @@ def _condition(data: object, path: Path, where: str) -> ConditionSpec:
 
 
 def _scene_path(text: str, recipe_path: Path) -> Path:
+    from topobench_sim.recipes import packaged
+
     for base in (recipe_path.parent, recipe_path.parent.parent, Path.cwd()):
         try:
             p = (base / text).resolve()
@@ -101,12 +103,17 @@ def _scene_path(text: str, recipe_path: Path) -> Path:
                 return p
         except OSError:  # a name the filesystem refuses (too long, say) is not a scene either
             continue
-    raise InputError(recipe_path, f"field 'scenes': {text} not found", "paths are relative to the recipe or the folder above it")
+    if text in packaged("scene"):  # a shipped scene by name
+        return packaged("scene")[text]
+    raise InputError(recipe_path, f"field 'scenes': {text} not found",
+                     "paths are relative to the recipe or the folder above it, or name a shipped scene")
 
 
-def load_generator(path: Path) -> GeneratorRecipe:
-    """Read and validate a generator recipe."""
-    path = Path(path)
+def load_generator(path: Path | str) -> GeneratorRecipe:
+    """Read and validate a generator recipe (a path, or the name of a shipped one)."""
+    from topobench_sim.recipes import resolve
+
+    path = resolve("generator", path)
     data = load_yaml(path, "recipe", "generators/")
     f = Fields(data, path)
     f.reject_unknown(_KEYS)

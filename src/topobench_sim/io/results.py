@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from topobench_sim import __version__
+from topobench_sim.version import __version__
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import dumps_json
 from topobench_sim.io.fields import Fields, load_json
@@ -133,11 +133,13 @@ class MapperResult:
 @dataclass(frozen=True)
 class Predictions:
     """One mapper's decisions in a run: `pred[i, j]` is the map index (or −1) case `case_ids[i]` got at
-    threshold `taus[j]` (ascending)."""
+    threshold `taus[j]` (ascending); `per_frame[i, j, t]`, when known, its localization after test
+    keyframe t (−1 before any, and past the case's own last keyframe when cases differ in length)."""
 
     case_ids: tuple[str, ...]
     taus: np.ndarray
     pred: np.ndarray
+    per_frame: np.ndarray | None = None
 
     def at(self, tau: float) -> dict[str, int]:
         """Each case's decision at the grid threshold nearest `tau`."""
@@ -149,8 +151,13 @@ def save_predictions(run_dir: Path, name: str, p: Predictions) -> Path:
     """Write `predictions/<name>.npz` (case_ids, taus, pred and the schema version) into a run folder."""
     path = Path(run_dir) / "predictions" / f"{name}.npz"
     path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {"schema_version": np.array(PREDICTIONS_SCHEMA), "case_ids": np.array(p.case_ids), "taus": p.taus,
+              "pred": p.pred}
+    if p.per_frame is not None:  # int16 when every index fits: a full benchmark's sweep stays ~1 MB a mapper
+        small = p.per_frame.size == 0 or p.per_frame.max() < np.iinfo(np.int16).max
+        arrays["per_frame"] = p.per_frame.astype(np.int16 if small else np.int32)
     buf = io.BytesIO()
-    np.savez(buf, schema_version=np.array(PREDICTIONS_SCHEMA), case_ids=np.array(p.case_ids), taus=p.taus, pred=p.pred)
+    np.savez(buf, **arrays)
     path.write_bytes(buf.getvalue())
     return path
 
@@ -164,6 +171,7 @@ def load_predictions(run_dir: Path, name: str) -> Predictions:
         with np.load(path, allow_pickle=False) as z:
             version = int(z["schema_version"]) if "schema_version" in z else None
             ids, taus, pred = z["case_ids"], z["taus"], z["pred"]
+            per_frame = z["per_frame"].astype(np.int64) if "per_frame" in z else None
     except (KeyError, ValueError, OSError) as exc:
         raise InputError(path, f"not a predictions archive: {exc}", "evaluate the run again") from None
     if version != PREDICTIONS_SCHEMA:
@@ -171,7 +179,9 @@ def load_predictions(run_dir: Path, name: str) -> Predictions:
                          f"this topobench reads version {PREDICTIONS_SCHEMA}; evaluate the run again")
     if pred.ndim != 2 or pred.shape != (len(ids), len(taus)) or pred.dtype.kind != "i":
         raise InputError(path, f"pred {pred.shape} {pred.dtype} does not fit {len(ids)} cases × {len(taus)} thresholds")
-    return Predictions(tuple(str(i) for i in ids), taus, pred)
+    if per_frame is not None and (per_frame.ndim != 3 or per_frame.shape[:2] != pred.shape):
+        raise InputError(path, f"per_frame {per_frame.shape} does not fit pred {pred.shape}")
+    return Predictions(tuple(str(i) for i in ids), taus, pred, per_frame)
 
 
 def read_results(path: Path) -> Results:

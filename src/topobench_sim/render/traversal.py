@@ -7,7 +7,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from topobench_sim import __version__
+from topobench_sim.version import __version__
+from topobench_sim.extras import require
 from topobench_sim.io.atomic import staged_dir
 from topobench_sim.io.traversal import write_traversal
 from topobench_sim.records import Frame, Traversal, TraversalMeta
@@ -23,6 +24,7 @@ def render_route(world: World, route: Route, condition: Condition, backend: str 
     """RGB images of every keyframe of a route."""
     from tqdm import tqdm
 
+    require("sim", "rendering")
     cam = camera_model(world.recipe.camera)
     renderer = get_renderer(backend, world, condition, cam)
     poses = np.column_stack([route.xy, np.full(len(route.xy), cam.height_m), route.yaw])

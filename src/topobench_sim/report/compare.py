@@ -94,7 +94,7 @@ def failure_strip(fails: list[dict], path: Path) -> Path | None:
     return Path(path)
 
 
-def html_page(title: str, table_md: str, curves: Path, strips: list[tuple[str, Path]]) -> str:
+def html_page(title: str, table_md: str, curves: Path, strips: list[tuple[str, Path]], ambiguity: Path | None = None) -> str:
     """A self-contained HTML page: the table, the curves and the failure strips (images inlined)."""
     def img(p: Path) -> str:
         return f'<img src="data:image/png;base64,{base64.b64encode(Path(p).read_bytes()).decode()}">'
@@ -110,14 +110,34 @@ body{{font-family:sans-serif;margin:24px;color:#222}} table{{border-collapse:col
 td,th{{border:1px solid #ccc;padding:3px 7px;text-align:right}} th{{background:#f0f0f0}} td:first-child{{text-align:left}}
 img{{max-width:100%}} h3{{margin-bottom:4px}}</style></head><body>
 <h1>{html.escape(title)}</h1><h2>Table II</h2>{table}{notes}<h2>Curves</h2>{img(curves)}
+{"<h2>Accuracy against measured ambiguity</h2>" + img(ambiguity) if ambiguity else ""}
 <h2>Worst failures at BLA_max</h2>{fails}</body></html>
 """
 
 
+def ambiguity_figure(runs: Sequence[Path], path: Path, formats=("png",)) -> list[Path]:
+    """Accuracy at BLA_max against measured ambiguity for every mapper of every run, one row per split."""
+    from topobench_sim.io.split import read_split
+    from topobench_sim.report.ambiguity import accuracy_vs_ambiguity
+
+    splits, decisions = {}, {}
+    for run in runs:
+        res = read_results(run)
+        for p in res.params.get("splits", []):
+            s = read_split(Path(p))
+            splits[s.params.name] = (s.cases, s.params.d)
+        for name, doc in res.mappers.items():
+            tau = (doc["operating_points"].get("bla_max") or {}).get("tau")
+            if tau is not None:
+                decisions[name if len(runs) == 1 else f"{name}@{Path(run).name}"] = load_predictions(run, name).at(tau)
+    return accuracy_vs_ambiguity(splits, decisions, path, formats)
+
+
 def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim report", worst: int = 4,
-                 force: bool = False) -> tuple[str, int]:
-    """The report folder of one or more runs: table.md, table.tex, curves.png, a failure strip per
-    mapper and index.html with all of them; returns (the Markdown table, the number of strips)."""
+                 force: bool = False, formats=("png",)) -> tuple[str, int]:
+    """The report folder of one or more runs: table.md, table.tex, the curves, accuracy against
+    ambiguity, a failure strip per mapper and index.html with all of them; returns (the Markdown
+    table, the number of strips)."""
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.report.curves import curves_png
     from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
@@ -128,15 +148,15 @@ def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim r
         (tmp / "table.md").write_text(table, encoding="utf-8")
         (tmp / "table.tex").write_text(table_ii_latex(docs), encoding="utf-8")
         curves_png(summaries_from_docs(docs), {k: d.get("score_range") for k, d in docs.items()}, tmp / "curves.png",
-                   {k: d.get("score_label") for k, d in docs.items()})
+                   {k: d.get("score_label") for k, d in docs.items()}, formats)
+        ambiguity_figure(runs, tmp / "ambiguity.png", formats)
         strips = []
         for run in runs:
-            for name, doc in merged_mappers([run]).items():
-                if "predictions" in doc.get("params", {}):
-                    continue
+            for name in merged_mappers([run]):  # every mapper the run scored, built-in or external
                 label = name if len(runs) == 1 else f"{name}@{Path(run).name}"
                 strip = failure_strip(worst_failures(run, name, worst), tmp / f"failures-{label}.png")
                 if strip is not None:
                     strips.append((label, strip))
-        (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips), encoding="utf-8")
+        (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips, tmp / "ambiguity.png"),
+                                        encoding="utf-8")
     return table, len(strips)

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.records import CASE_TYPES
-from topobench_sim.report.plots import _pyplot
+from topobench_sim.report.plots import _pyplot, save_figure
 
 
-def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = None) -> None:
+def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = None, formats=("png",)) -> list[Path]:
     """Four panels (A+P, P.O., A.O., BLA) of test figures against τ; each mapper's τ is drawn as the
     fraction of its declared score range so that mappers with different scales share an axis, from
     the most permissive threshold (0) to the strictest (1): every score is oriented so that a larger
@@ -42,5 +42,4 @@ def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = 
     axes[0].set_ylabel("test accuracy")
     axes[3].legend(fontsize=7, loc="best")
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
+    return save_figure(fig, path, formats)

@@ -1,4 +1,5 @@
-"""Figures written as PNG with matplotlib's non-interactive backend (no display needed)."""
+"""Figures written with matplotlib's non-interactive backend (no display needed), as PNG, PDF or SVG,
+with no time stamps or tool versions in the files: the same inputs give the same bytes."""
 
 from __future__ import annotations
 
@@ -17,7 +18,28 @@ def _pyplot():
     return plt
 
 
-def agreement_scatter(models: tuple[str, ...], scores: np.ndarray, correlation: np.ndarray, path: Path) -> None:
+FORMATS = ("png", "pdf", "svg")
+_METADATA = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+             "svg": {"Creator": None, "Date": None}}
+
+
+def save_figure(fig, path: Path, formats=("png",)) -> list[Path]:
+    """Save `fig` at `path` in each format (the suffix replaced), then close it; the paths written."""
+    import matplotlib.pyplot as plt
+
+    out = []
+    for fmt in formats:
+        if fmt not in FORMATS:
+            raise ValueError(f"unknown figure format {fmt!r}; use {', '.join(FORMATS)}")
+        target = Path(path).with_suffix("." + fmt)
+        fig.savefig(target, format=fmt, metadata=_METADATA[fmt])
+        out.append(target)
+    plt.close(fig)
+    return out
+
+
+def agreement_scatter(models: tuple[str, ...], scores: np.ndarray, correlation: np.ndarray, path: Path,
+                      formats=("png",)) -> list[Path]:
     """Scatter of each model pair's similarity scores over the same image pairs, with their correlation."""
     plt = _pyplot()
     m = len(models)
@@ -38,5 +60,4 @@ def agreement_scatter(models: tuple[str, ...], scores: np.ndarray, correlation: 
         axes[0][0].set_xlabel(models[0])
     fig.suptitle("Similarity of the same image pairs under each model")
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
+    return save_figure(fig, path, formats)

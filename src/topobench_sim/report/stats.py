@@ -9,7 +9,7 @@ from typing import Sequence
 import numpy as np
 
 from topobench_sim.records import CASE_TYPES, Case
-from topobench_sim.report.plots import _pyplot
+from topobench_sim.report.plots import _pyplot, save_figure
 from topobench_sim.report.tables import _md
 
 
@@ -51,7 +51,7 @@ def ratio_table(cases: Sequence[Case]) -> str:
     return _md(["type", "measure", "cases", "min / q1 / median / q3 / max"], rows)
 
 
-def ratio_histograms(splits: dict[str, Sequence[Case]], path: Path) -> None:
+def ratio_histograms(splits: dict[str, Sequence[Case]], path: Path, formats=("png",)) -> list[Path]:
     """Histograms of r (revisits) and S⁻ (novel) per type, all splits overlaid."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.2))
@@ -67,8 +67,7 @@ def ratio_histograms(splits: dict[str, Sequence[Case]], path: Path) -> None:
         ax.legend(fontsize=7)
     axes[0].set_ylabel("cases")
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
+    return save_figure(fig, path, formats)
 
 
 def _band(lo: float, hi: float | None) -> str:
@@ -143,13 +142,20 @@ def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progre
 
 
 def write_stats(split_dirs: Sequence[Path], out: Path | None, agreement: str | None = None, force: bool = False,
-                progress: bool = True) -> str:
-    """The statistics page (see `split_stats`), and with `out` a folder with stats.md and ratios.png."""
+                progress: bool = True, formats=("png",)) -> str:
+    """The statistics page (see `split_stats`), and with `out` a folder with stats.md, ratios.png and,
+    per split, cases-<name>.png: one case of each type (report/cases.py)."""
     text, cases = split_stats(split_dirs, agreement, progress)
     if out is not None:
         from topobench_sim.io.atomic import staged_dir
+        from topobench_sim.report.cases import case_types_figure
 
         with staged_dir(out, force) as tmp:
-            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n", encoding="utf-8")
-            ratio_histograms(cases, tmp / "ratios.png")
+            figures = []
+            for path, name in zip(split_dirs, cases):
+                case_types_figure(Path(path), tmp / f"cases-{name}.png", formats)
+                figures.append(f"![one case of each type]({f'cases-{name}.png'})")
+            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n\n" + "\n".join(figures) + "\n",
+                                          encoding="utf-8")
+            ratio_histograms(cases, tmp / "ratios.png", formats)
     return text

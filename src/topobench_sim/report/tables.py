@@ -57,14 +57,15 @@ def operating_points_table(summary: ScoreSummary) -> str:
     return _md(header, rows) + ("\n\n" + "\n".join(notes) if notes else "")
 
 
-def summary_markdown(summary: ScoreSummary) -> str:
-    """Everything `topobench score` prints: headline, then (for sweeps) operating points and the per-τ table."""
+def summary_markdown(summary: ScoreSummary, *, sweep: bool = True) -> str:
+    """A scored file as markdown: headline, then (for sweeps) operating points and, unless `sweep` is
+    False (what `topobench score` prints), the per-τ table."""
     parts = []
     if summary.headline is not None:
         parts.append(f"## Accuracy per type ({summary.headline_source})\n\n" + figures_table(summary.headline))
     if summary.operating_points:
         parts.append("## Operating points (chosen on val, applied to test)\n\n" + operating_points_table(summary))
-    if summary.sweep:
+    if summary.sweep and sweep:
         parts.append("## Per-threshold sweep\n\n" + sweep_table(summary))
     return "\n\n".join(parts) + "\n"
 
@@ -115,17 +116,41 @@ def table_ii_markdown(mappers: dict) -> str:
     return _md(header, rows) + note
 
 
+def _latex_cell(fig: dict | None, key: str) -> tuple[float | None, str]:
+    """(value, LaTeX) of one rate (with its 95% Jeffreys interval below it) or of BLA."""
+    if fig is None:
+        return None, "--"
+    if key == "bla":
+        v = fig["bla"]
+        return v, "--" if v is None else f"{v:.3f}"
+    r = fig["types"][key]
+    if r["rate"] is None:
+        return None, "--"
+    lo, hi = r["ci"]
+    return r["rate"], rf"\makecell{{{r['rate']:.3f}\\ \scriptsize[{lo:.2f}, {hi:.2f}]}}"
+
+
+def _latex_label(label: str) -> str:
+    return label.replace("L_A.O.@", r"L_{\mathrm{A.O.}}@").replace("BLA_max", r"\mathrm{BLA}_{\max}")
+
+
 def table_ii_latex(mappers: dict) -> str:
-    """The same table as LaTeX (booktabs)."""
+    """The same table as LaTeX (booktabs, makecell): each rate with its 95% Jeffreys interval, the best
+    value of every column in bold."""
     cols = "l" + "cccc" * len(_TABLE_OPS)
+    keys = list(CASE_TYPES) + ["bla"]
+    cells = {name: [_latex_cell((doc["operating_points"].get(op) or {}).get("test"), k) for op, _ in _TABLE_OPS
+                    for k in keys] for name, doc in mappers.items()}
+    best = [max((c[i][0] for c in cells.values() if c[i][0] is not None), default=None) for i in range(len(keys) * 3)]
     lines = [r"\begin{tabular}{" + cols + "}", r"\toprule",
-             " & " + " & ".join(rf"\multicolumn{{4}}{{c}}{{${label.replace('L_A.O.@', 'L_{A.O.}@')}$}}"
-                                for _, label in _TABLE_OPS) + r" \\",
+             " & " + " & ".join(rf"\multicolumn{{4}}{{c}}{{${_latex_label(label)}$}}" for _, label in _TABLE_OPS)
+             + r" \\",
              "Method & " + " & ".join(["A+P & P.O. & A.O. & BLA"] * len(_TABLE_OPS)) + r" \\", r"\midrule"]
-    for name, doc in mappers.items():
-        cells = []
-        for key, _ in _TABLE_OPS:
-            cells += _cells((doc["operating_points"].get(key) or {}).get("test"))
-        lines.append(name.replace("_", r"\_") + " & " + " & ".join(cells).replace("—", "--") + r" \\")
-    lines += [r"\bottomrule", r"\end{tabular}"]
+    for name, row in cells.items():
+        text = [rf"\textbf{{{t}}}" if v is not None and best[i] is not None and abs(v - best[i]) < 1e-12 else t
+                for i, (v, t) in enumerate(row)]
+        lines.append(name.replace("_", r"\_") + " & " + " & ".join(text) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}",
+              "% Test accuracy per type (95% Jeffreys interval below) and BLA at each operating point chosen on",
+              "% validation cases; best per column in bold. Needs \\usepackage{booktabs,makecell}."]
     return "\n".join(lines) + "\n"

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import beta
+from scipy.special import betaincinv
 
 from topobench_sim.records import CASE_TYPES
 
@@ -22,8 +22,8 @@ def jeffreys_interval(k: np.ndarray | int, n: np.ndarray | int, level: float = C
     n = np.asarray(n, dtype=float)
     a, b = k + 0.5, n - k + 0.5
     tail = (1.0 - level) / 2.0
-    lo = np.where(n > 0, np.where(k > 0, beta.ppf(tail, a, b), 0.0), np.nan)
-    hi = np.where(n > 0, np.where(k < n, beta.ppf(1.0 - tail, a, b), 1.0), np.nan)
+    lo = np.where(n > 0, np.where(k > 0, betaincinv(a, b, tail), 0.0), np.nan)
+    hi = np.where(n > 0, np.where(k < n, betaincinv(a, b, 1.0 - tail), 1.0), np.nan)
     return lo, hi
 
 

@@ -10,7 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.running import fitted_mapper, split_datas
+from topobench_sim.extras import require
+from topobench_sim.io.streams import read_graphs
+from topobench_sim.mappers import available
+from topobench_sim.running import MapperSpec, fitted_mapper, split_datas
 from topobench_sim.io.split_view import SplitData
 from topobench_sim.io.results import load_predictions, read_results
 from topobench_sim.mappers import chain_graph_for, default_taus
@@ -33,8 +36,35 @@ class Decision:
     success: bool
 
 
-def _run(data: SplitData, case: Case, mapper_name: str, params: dict, tau: float, grid: int) -> Decision:
-    mapper = fitted_mapper(mapper_name, params, data)
+EXTERNAL = ("predictions", "stream", "object")  # a mapper's `params` key when the run cannot re-run it
+
+
+def _decision(run: Path, name: str, doc: dict, data: SplitData, case: Case, tau: float, grid: int) -> Decision:
+    """A registered mapper is re-run (for its own graph); any other — an object from the Python API, a
+    score stream, a predictions file — is shown from the decisions the run stored."""
+    params = doc.get("params", {})
+    if not any(k in params for k in EXTERNAL) and name in available():
+        return _run(data, case, MapperSpec(name, params), tau, grid)
+    preds = load_predictions(run, name)
+    i = preds.case_ids.index(case.id)
+    ti = int(np.argmin(np.abs(preds.taus - tau)))
+    n_test = len(case.test.frames)
+    if preds.per_frame is not None:
+        per_frame = preds.per_frame[i, ti, :n_test]
+    else:  # per-τ predictions: only the final decision is known
+        per_frame = np.r_[np.full(n_test - 1, -1), preds.pred[i, ti]]
+    graph = None
+    if "graphs" in params:
+        cases = list(data.split.cases)
+        graph = read_graphs(Path(params["graphs"]), cases)[cases.index(case)]
+    nodes, edges = graph if graph is not None else chain_graph_for(len(case.map.frames), len(case.intermediate.frames),
+                                                                   per_frame)
+    return Decision(case, name, float(preds.taus[ti]), per_frame, np.asarray(nodes), np.asarray(edges),
+                    prediction_success(int(preds.pred[i, ti]), case, data.split.params.d))
+
+
+def _run(data: SplitData, case: Case, spec: MapperSpec, tau: float, grid: int) -> Decision:
+    mapper = fitted_mapper(spec, data)
     taus = default_taus(mapper, grid)
     view = data.view(case)
     out = mapper.run(view, taus)
@@ -42,7 +72,7 @@ def _run(data: SplitData, case: Case, mapper_name: str, params: dict, tau: float
     nodes, edges = out.graphs[ti] if out.graphs is not None and out.graphs[ti] is not None else \
         chain_graph_for(view.n_map, view.n_inter, out.per_frame[ti])
     pred = int(out.pred[ti])
-    return Decision(case, mapper_name, float(taus[ti]), out.per_frame[ti], np.asarray(nodes), np.asarray(edges),
+    return Decision(case, spec.name, float(taus[ti]), out.per_frame[ti], np.asarray(nodes), np.asarray(edges),
                     prediction_success(pred, case, data.split.params.d))
 
 
@@ -156,10 +186,7 @@ def _setup(run: Path, mapper: str | None):
     if name not in res.mappers:
         raise InputError(run, f"mapper {name!r} is not in this run", f"the run has {', '.join(res.mappers)}")
     splits = split_datas([Path(p) for p in res.params["splits"]], res.params["model"], progress=False)
-    doc = res.mappers[name]
-    if "predictions" in doc.get("params", {}):
-        raise InputError(run, f"{name!r} was scored from a predictions file", "inspect a mapper the run executed")
-    return res, name, doc, splits
+    return res, name, res.mappers[name], splits
 
 
 def _tau(doc: dict, op: str, tau: float | None, run: Path) -> float:
@@ -174,6 +201,7 @@ def _tau(doc: dict, op: str, tau: float | None, run: Path) -> float:
 def inspect_case(run: Path, case_id: str, out: Path | None, *, mapper: str | None = None, op: str = "bla_max",
                  tau: float | None = None, spawn: bool = False) -> Path | None:
     """Write (or show) one case's recording."""
+    require("viz", "topobench inspect")
     import rerun as rr
 
     res, name, doc, splits = _setup(run, mapper)
@@ -183,7 +211,7 @@ def inspect_case(run: Path, case_id: str, out: Path | None, *, mapper: str | Non
             break
     else:
         raise InputError(case_id, "no such case in the run's splits", "case ids are in cases.jsonl")
-    d = _run(data, case, name, doc.get("params", {}), _tau(doc, op, tau, run), int(res.params.get("grid") or 101))
+    d = _decision(run, name, doc, data, case, _tau(doc, op, tau, run), int(res.params.get("grid") or 101))
     rec = rr.RecordingStream(APP_ID, recording_id=f"{case.id}-{name}")
     target = _target(rec, out, spawn)
     rec.send_blueprint(blueprint())
@@ -206,6 +234,7 @@ def _target(rec, out: Path | None, spawn: bool) -> Path | None:
 def inspect_failures(run: Path, out: Path | None, *, mapper: str | None = None, op: str = "bla_max",
                      tau: float | None = None, spawn: bool = False, limit: int | None = None) -> tuple[Path | None, int]:
     """Every failed test case of a mapper at an operating point in one recording, grouped by type."""
+    require("viz", "topobench inspect")
     import rerun as rr
 
     res, name, doc, splits = _setup(run, mapper)
@@ -225,7 +254,7 @@ def inspect_failures(run: Path, out: Path | None, *, mapper: str | None = None, 
     rec.send_blueprint(blueprint())
     frame = 0
     for idx, (_, _, data, case) in enumerate(failures):
-        frame = _log_case(rec, data, _run(data, case, name, doc.get("params", {}), t, grid), frame, idx)
+        frame = _log_case(rec, data, _decision(run, name, doc, data, case, t, grid), frame, idx)
     rec.flush()
     return target, len(failures)
 

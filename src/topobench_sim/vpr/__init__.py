@@ -1,9 +1,21 @@
-"""Place descriptors (DESIGN §4): the VPRModel protocol, ONNX models, classical descriptors, whitening, cache."""
+"""Place descriptors (DESIGN §4): the VPRModel protocol, ONNX models, classical descriptors, whitening, cache.
 
-from topobench_sim.vpr.model import VPRModel, l2_normalise
-from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL
-from topobench_sim.vpr.registry import available, get_model
-from topobench_sim.vpr.whitening import Whitening, WhitenedModel, fit_whitening, load_whitening
+The names below are loaded on first use, so that a command needing only the model names (`vpr.names`)
+does not pay for scipy and onnxruntime at start-up."""
 
-__all__ = ["DEFAULT_MAPPING_MODEL", "DEFAULT_MODEL", "VPRModel", "Whitening", "WhitenedModel", "available", "fit_whitening", "get_model",
-           "l2_normalise", "load_whitening"]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_WHERE = {"VPRModel": "model", "l2_normalise": "model", "DEFAULT_MAPPING_MODEL": "names", "DEFAULT_MODEL": "names",
+          "available": "registry", "get_model": "registry", "Whitening": "whitening", "WhitenedModel": "whitening",
+          "fit_whitening": "whitening", "load_whitening": "whitening"}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'topobench_sim.vpr' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"topobench_sim.vpr.{_WHERE[name]}"), name)

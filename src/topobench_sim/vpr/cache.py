@@ -17,6 +17,7 @@ from topobench_sim.io.descriptors import descriptor_paths, image_sha256, read_de
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.vpr.images import load_rgb
 from topobench_sim.vpr.model import VPRModel
+from topobench_sim.vpr.precomputed import PrecomputedModel
 from topobench_sim.vpr.whitening import WhitenedModel
 
 log = logging.getLogger(__name__)
@@ -55,7 +56,9 @@ def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 4, progre
     if not missing and len(cached) == len(set(hashes)) and descriptor_paths(root, model.id, name)[0].is_file():
         return np.stack([cached[h] for h in hashes]).astype(np.float32)
     if missing:
-        if isinstance(model, WhitenedModel):
+        if isinstance(model, PrecomputedModel):  # descriptors computed elsewhere: every row from its file
+            new = model.rows(name, hashes)[missing]
+        elif isinstance(model, WhitenedModel):
             base = embed_traversal(model.base, traversal_dir, batch, progress, root)
             new = model.whitening.apply(base[missing])
         else:

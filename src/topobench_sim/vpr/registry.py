@@ -14,6 +14,7 @@ from topobench_sim.vpr.classical import RatSLAMTemplate, SeqSLAMThumbnail
 from topobench_sim.vpr.files import cache_dir, package_file
 from topobench_sim.vpr.model import VPRModel
 from topobench_sim.vpr.onnx_model import OnnxModel, Sidecar, file_digest8, write_sidecar
+from topobench_sim.vpr.precomputed import PREFIX, PrecomputedModel
 
 ENTRY_POINT_GROUP = "topobench_sim.vpr_models"
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
@@ -119,10 +120,14 @@ def model_rows() -> list[tuple[str, str, str, str, str]]:
 
 
 def get_model(name: str) -> VPRModel:
-    """A model by name, or by the path of an `.onnx` file with its sidecar JSON beside it."""
+    """A model by name, by the path of an `.onnx` file with its sidecar JSON beside it, or `npy:FOLDER`
+    for descriptors computed elsewhere (one .npy per traversal)."""
     if name.endswith(".onnx"):
         return OnnxModel(Path(name))
+    if name.startswith(PREFIX):
+        return PrecomputedModel(Path(name[len(PREFIX):]))
     specs = available()
     if name not in specs:
-        raise InputError(name, "unknown VPR model", f"use one of {', '.join(specs)} or a path to an .onnx file")
+        raise InputError(name, "unknown VPR model", f"use one of {', '.join(specs)}, a path to an .onnx file, or "
+                         "npy:FOLDER of precomputed descriptors")
     return specs[name].make()

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from topobench_sim.extras import require
 from topobench_sim.io.atomic import write_bytes_atomic
 from topobench_sim.world.build import World, clutter_material
 from topobench_sim.world.conditions import Condition, apply_condition
@@ -17,6 +18,7 @@ Z_UP_TO_Y_UP = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]
 
 def export_glb(world: World, path: Path, condition: Condition | None = None) -> Path:
     """Write the world (as `condition` shows it) with one textured mesh per material."""
+    require("sim", "exporting a world")
     import trimesh
     from PIL import Image
 

@@ -81,8 +81,10 @@ def recipe_from_dict(data: object, path: str | Path) -> SceneRecipe:
                        unmapped=tuple(unmapped))
 
 
-def load_recipe(path: Path) -> SceneRecipe:
-    """Read a scene recipe YAML file."""
-    path = Path(path)
+def load_recipe(path: Path | str) -> SceneRecipe:
+    """Read a scene recipe (a YAML path, or the name of a shipped scene)."""
+    from topobench_sim.recipes import resolve
+
+    path = resolve("scene", path)
     data = load_yaml(path, "recipe", "scenes/")
     return recipe_from_dict(data, path)

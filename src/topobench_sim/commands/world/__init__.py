@@ -1,14 +1,13 @@
 """`topobench world …`: synthetic worlds."""
 
 import argparse
-from pathlib import Path
 
 HELP = "synthetic worlds: build, render, preview"
 
 
 def route_arguments(p: argparse.ArgumentParser, required: bool) -> None:
     """A scene recipe and a route through its world."""
-    p.add_argument("recipe", type=Path)
+    p.add_argument("recipe", help="scene recipe: a path, or a shipped name (topobench recipes list)")
     p.add_argument("--route", required=required, default=None,
                    help="waypoints: region ids separated by commas (room-0,corridor-1,room-5), or points 'x,y;x,y'")
     p.add_argument("--spacing", type=float, default=0.5, help="keyframe spacing in metres of travel")

@@ -14,7 +14,7 @@ PARENTS = (FORCE,)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recipe", type=Path)
+    p.add_argument("recipe", help="scene recipe: a path, or a shipped name (topobench recipes list)")
     p.add_argument("--out", type=Path, required=True, help="folder for world.glb, world.json, map.png")
 
 

@@ -1,0 +1,72 @@
+"""Accuracy against measured ambiguity: does the ambiguity a split measured predict how hard a case is?
+Per split, test cases in bins of r = S⁻/S⁺ (revisits) and of S⁻ (A.O.), each mapper's accuracy at its
+BLA_max threshold with the bin's 95% Jeffreys interval — synthetic and real splits side by side."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from topobench_sim.records import Case
+from topobench_sim.report.plots import _pyplot, save_figure
+from topobench_sim.scoring.rates import jeffreys_interval
+from topobench_sim.scoring.success import success_matrix
+
+R_EDGES = (0.0, 0.5, 0.7, 0.9, 1.0, 1.25, np.inf)   # revisits by r (A+P from α = 0.9)
+S_EDGES = (0.35, 0.5, 0.65, 0.8, 1.0 + 1e-9)        # A.O. by S⁻ (from τ_a = 0.35)
+
+
+def binned_accuracy(values: np.ndarray, success: np.ndarray, edges: Sequence[float]) -> list[tuple]:
+    """(low, high, k, n, rate, (ci low, ci high)) for every bin [low, high) holding cases."""
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        inside = (values >= lo) & (values < hi)
+        n = int(inside.sum())
+        if n:
+            k = int(success[inside].sum())
+            ci = jeffreys_interval(k, n)
+            out.append((lo, hi, k, n, k / n, (float(ci[0]), float(ci[1]))))
+    return out
+
+
+def _series(cases: Sequence[Case], ok: np.ndarray):
+    test = np.array([c.role == "test" for c in cases])
+    rev = test & np.array([c.is_revisit and c.ratio is not None for c in cases])
+    ao = test & np.array([not c.is_revisit for c in cases])
+    r = np.array([c.ratio if c.ratio is not None else np.nan for c in cases], float)
+    s = np.array([c.s_minus if c.s_minus is not None else np.nan for c in cases], float)
+    return binned_accuracy(r[rev], ok[rev], R_EDGES), binned_accuracy(s[ao], ok[ao], S_EDGES)
+
+
+def accuracy_vs_ambiguity(splits: dict[str, tuple[Sequence[Case], float]], decisions: dict[str, dict[str, int]],
+                          path: Path, formats=("png",)) -> list[Path]:
+    """One row per split (its cases and success radius d), two panels: revisits by r, A.O. by S⁻; one
+    line per mapper from `decisions` (mapper → case id → its answer at the chosen threshold)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(splits), 2, figsize=(10, 3.2 * len(splits)), squeeze=False)
+    for row, (name, (cases, d)) in enumerate(splits.items()):
+        for m, (mapper, answer) in enumerate(decisions.items()):
+            if not all(c.id in answer for c in cases):
+                continue
+            pred = np.array([[answer[c.id]] for c in cases])
+            ok = success_matrix(pred, list(cases), d)[:, 0]
+            for ax, bins in zip(axes[row], _series(cases, ok)):
+                if not bins:
+                    continue
+                x = np.array([(lo + min(hi, lo + 0.5)) / 2 for lo, hi, *_ in bins]) + 0.008 * (m - len(decisions) / 2)
+                y = np.array([b[4] for b in bins])
+                err = np.array([[b[4] - b[5][0] for b in bins], [b[5][1] - b[4] for b in bins]])
+                ax.errorbar(x, y, yerr=err, marker="o", ms=4, capsize=2, lw=1.2, color=f"C{m}", label=mapper)
+        axes[row][0].set_title(f"{name}: revisits (A+P from r ≥ 0.9)", fontsize=9)
+        axes[row][1].set_title(f"{name}: A.O. (novel places)", fontsize=9)
+        axes[row][0].set_xlabel("r = S⁻ / S⁺ (bins: 0.5, 0.7, 0.9, 1, 1.25)")
+        axes[row][1].set_xlabel("S⁻ (bins: 0.5, 0.65, 0.8)")
+        for ax in axes[row]:
+            ax.set_ylim(-0.02, 1.02)
+            ax.grid(alpha=0.3)
+            ax.set_ylabel("test accuracy at BLA_max")
+    axes[0][1].legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return save_figure(fig, path, formats)

@@ -1,0 +1,79 @@
+"""The package as a user installs it: the wheel, installed into a fresh virtual environment with the
+core dependencies only, scores and evaluates the example split from a folder outside the checkout
+(recipes found by name, data shipped inside); a command that needs an extra says which. With every
+extra present (the installed ones of this environment), the wheel generates the shipped tiny recipe."""
+
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import EXAMPLE_SPLIT
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def sh(*args, cwd=None, env=None, timeout=900) -> subprocess.CompletedProcess:
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("wheel")
+    r = sh(sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", out, ROOT)
+    assert r.returncode == 0, r.stderr
+    (whl,) = out.glob("topobench_sim-*.whl")
+    return whl
+
+
+@pytest.mark.slow
+def test_a_core_install_scores_and_evaluates_from_outside_the_checkout(wheel, tmp_path):
+    venv = tmp_path / "core"
+    assert sh(sys.executable, "-m", "venv", venv).returncode == 0
+    r = sh(venv / "bin" / "pip", "install", "-q", "--disable-pip-version-check", wheel)
+    assert r.returncode == 0, r.stderr
+    installed = sh(venv / "bin" / "pip", "list", "--format=freeze").stdout.lower()
+    for extra_only in ("pyrender", "trimesh", "rerun-sdk", "rosbags", "ray"):
+        assert f"{extra_only}==" not in installed, extra_only
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
+    bin_ = venv / "bin" / "topobench"
+    r = sh(bin_, "score", EXAMPLE_SPLIT / "predictions.csv", "--split", EXAMPLE_SPLIT, cwd=work, env=env)
+    assert r.returncode == 0 and "BLA" in r.stdout, r.stderr
+    r = sh(bin_, "evaluate", EXAMPLE_SPLIT, "--suite", "topobench", "--mappers", "gm", "--out", "run", "--quiet",
+           cwd=work, env=env)
+    assert r.returncode == 0, r.stderr
+    assert (work / "run" / "results.json").is_file() and "| gm |" in r.stdout
+    r = sh(bin_, "recipes", "list", cwd=work, env=env)
+    assert r.returncode == 0 and "topobench-sim" in r.stdout and "tiny" in r.stdout
+    for args, extra in ((("generate", "tiny", "--out", "s"), "sim"), (("inspect", "run", "--failures"), "viz")):
+        r = sh(bin_, *args, cwd=work, env=env)
+        assert r.returncode == 2 and f"pip install 'topobench-sim[{extra}]'" in r.stderr, r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_with_every_extra_the_wheel_generates_a_shipped_recipe_by_name(wheel, tmp_path):
+    # A fresh environment holding the wheel itself, and the extras' packages this environment already
+    # has (a path entry, not its .pth files: the checkout's editable install stays out of reach).
+    venv = tmp_path / "all"
+    assert sh(sys.executable, "-m", "venv", venv).returncode == 0
+    assert sh(venv / "bin" / "pip", "install", "-q", "--no-deps", "--disable-pip-version-check", wheel).returncode == 0
+    site = Path(sh(venv / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_path('purelib'))").stdout.strip())
+    (site / "zz-extras.pth").write_text(sysconfig.get_path("purelib") + "\n")
+    where = sh(venv / "bin" / "python", "-c", "import topobench_sim; print(topobench_sim.__file__)").stdout
+    assert str(site) in where and str(ROOT) not in where
+    requires = sh(venv / "bin" / "python", "-c",
+                  "from importlib.metadata import requires; print('\\n'.join(requires('topobench-sim')))").stdout
+    for extra in ("sim", "viz", "ros", "ray", "dinov2", "all"):
+        assert f'extra == "{extra}"' in requires, extra
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
+    r = sh(venv / "bin" / "topobench", "generate", "tiny", "--out", "split", "--quiet", cwd=work, env=env)
+    assert r.returncode == 0, r.stderr
+    assert (work / "split" / "split.json").is_file() and "A.O." in r.stdout
