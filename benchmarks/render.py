@@ -76,7 +76,7 @@ def fps(renderer: PyrenderRenderer, poses: np.ndarray) -> float:
     return len(poses) / (time.perf_counter() - t0)
 
 
-def measure(path: Path, frames: int, rounds: int) -> SceneResult:
+def measure(path: Path, frames: int, rounds: int, sizes=SIZES) -> SceneResult:
     """Best-of-rounds fps of the old, new and probe renderers of one scene, per image size."""
     recipe = load_recipe(path)
     world = build_world(recipe)
@@ -85,7 +85,7 @@ def measure(path: Path, frames: int, rounds: int) -> SceneResult:
     poses = np.column_stack([route.xy, np.full(len(route.xy), recipe.camera.height_m), route.yaw])[:frames]
     condition = Condition("day")
     result = SceneResult(recipe.name, {}, {}, {})
-    for w, h in SIZES:
+    for w, h in sizes:
         cam = camera_model(replace(recipe.camera, width=w, height=h))
         rs, setup = renderers(world, condition, cam)
         result.setup_s = result.setup_s or setup  # the first size's: the atlas is packed once per world

@@ -1,9 +1,13 @@
-"""Every figure of docs/performance.md in one run on this machine: render frames/s, embedding
-images/s, one-pass vs per-τ sweep ratio per mapper, similarity-matrix throughput as a share of
-numpy's raw matrix product, and the peak memory of `generate` and `evaluate` at two split sizes.
+"""Every figure of docs/performance.md in one run on this machine: render frames/s against the
+one-mesh probe, embedding images/s against a bare onnxruntime session, the scaling of `generate`
+and `evaluate` (time and peak memory at 1×, 2×, 4× the cases of one recipe; --jobs 1 vs 2),
+RatSLAM seconds per case, one-pass vs per-τ sweep ratio per mapper, similarity-matrix throughput
+as a share of numpy's raw matrix product, and scoring throughput.
 
-Run: .venv/bin/python benchmarks/run_all.py [--work DIR] [--frames 24]
-(about 10 minutes on 2 cores; it generates two small splits of a tiny scene in --work).
+Run: .venv/bin/python benchmarks/run_all.py [--work DIR] [--split SPLIT]
+(about 15 minutes on 2 cores; it generates four small splits of the tiny scene in --work). The
+full benchmark's own figures (generate and evaluate of topobench-sim) are one command each,
+timed as docs/performance.md shows.
 """
 
 from __future__ import annotations
@@ -19,28 +23,22 @@ from pathlib import Path
 
 import numpy as np
 
+import ratslam as ratslam_bench
 import render as render_bench
 import sweep as sweep_bench
 import vpr as vpr_bench
 
 ROOT = Path(__file__).resolve().parents[1]
 TOPOBENCH = str(Path(sys.executable).parent / "topobench")
-TINY_SCENE = """name: tiny-corridor
-layout: corridor
-size: [24, 8]
-seed: 4
-rooms: 6
-furniture_density: 0.8
-camera: {width: 96, height: 72, fov_deg: 75, height_m: 1.3}
-twins: [{source: room-0, target: room-4, fidelity: 1.0}, {source: room-1, target: room-3, fidelity: 0.5}]
-"""
-# Two sizes of one recipe: 4× the worlds and 4× the cases.
-SIZES = {"small": (1, {"A+P": 2, "P.O.": 4, "A.O.": 2}), "large": (4, {"A+P": 8, "P.O.": 16, "A.O.": 8})}
+# One recipe at 1×, 2× and 4× its cases (and worlds): the shipped tiny scene.
+SCALES = (1, 2, 4)
+BASE_CASES = {"A+P": 2, "P.O.": 4, "A.O.": 2}
+RENDER_FPS_MIN, RENDER_PROBE_SHARE_MIN, EMBED_SHARE_MIN = 30.0, 0.6, 0.9  # issue #16's acceptance
 
 
 def peak_rss_mib(cmd: list[str]) -> tuple[float, float]:
-    """(peak resident memory in MiB, wall seconds) of a command run in a fresh child process.
-    ru_maxrss of RUSAGE_CHILDREN is the largest child's peak; a wrapper keeps runs apart."""
+    """(peak resident memory in MiB of the largest process, wall seconds) of a command run in a fresh
+    child process. ru_maxrss of RUSAGE_CHILDREN is the largest descendant's peak; a wrapper keeps runs apart."""
     probe = ("import resource, subprocess, sys; r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, "
              "stderr=subprocess.PIPE, text=True); sys.exit(r.stderr[-2000:]) if r.returncode else "
              "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
@@ -55,50 +53,69 @@ def section(title: str) -> None:
     print(f"\n## {title}\n", flush=True)
 
 
-def bench_render(frames: int) -> None:
-    section("Rendering (pyrender, EGL, 320×240)")
-    print(f"{'scene':<18}{'frames/s':>10}")
+def _mark(ok: bool) -> str:
+    return "ok" if ok else "BELOW"
+
+
+def bench_render(frames: int, rounds: int) -> None:
+    section(f"Rendering at 320×240 (pyrender, EGL; best of {rounds} rounds of {frames} frames)")
+    print(f"{'scene':<18}{'draw calls':>11}{'frames/s':>10}{'probe':>8}{'share':>7}  (≥ {RENDER_FPS_MIN:.0f} fps, "
+          f"≥ {RENDER_PROBE_SHARE_MIN} of probe)")
     for path in sorted((ROOT / "scenes").glob("*.yaml")):
-        name, _, _, rates = render_bench.measure(path, frames, sizes=((320, 240),))
-        print(f"{name:<18}{rates[0]:>10.1f}", flush=True)
+        r = render_bench.measure(path, frames, rounds, sizes=((320, 240),))
+        f = r.fps[(320, 240)]
+        share = f["new"] / f["probe"]
+        print(f"{r.name:<18}{r.calls['new']:>11}{f['new']:>10.1f}{f['probe']:>8.1f}{share:>7.2f}  "
+              f"{_mark(f['new'] >= RENDER_FPS_MIN)} / {_mark(share >= RENDER_PROBE_SHARE_MIN)}", flush=True)
 
 
 def bench_embed() -> None:
-    from topobench_sim.vpr import get_model
+    from topobench_sim.vpr import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL, get_model
 
-    section("Embedding (default model effnet-lite0-gem, 240×320, onnxruntime CPU)")
-    rates = vpr_bench.measure(get_model("effnet-lite0-gem"), images=32)
-    print(f"{'batch':<8}{'images/s':>10}")
-    for b, r in zip((1, 4, 16), rates):
-        print(f"{b:<8}{r:>10.1f}")
+    section("Embedding (240×320 images, onnxruntime CPU): ours against a bare session, batch 4 (the default)")
+    print(f"{'model':<20}{'ours img/s':>11}{'bare img/s':>11}{'share':>7}  (≥ {EMBED_SHARE_MIN})")
+    for name in (DEFAULT_MODEL, DEFAULT_MAPPING_MODEL):  # typing and mapping
+        model = get_model(name)
+        ours = vpr_bench.measure(model, images=32, batches=(4,))[0]
+        bare = vpr_bench.measure_bare(model, images=32, batches=(4,))[0]
+        print(f"{name:<20}{ours:>11.1f}{bare:>11.1f}{ours / bare:>7.2f}  {_mark(ours / bare >= EMBED_SHARE_MIN)}",
+              flush=True)
 
 
-def make_splits(work: Path) -> dict[str, Path]:
-    section("Peak memory of generate (--jobs 1: one process holds everything)")
-    (work / "tiny-corridor.yaml").write_text(TINY_SCENE)
+def _count(split: Path) -> int:
+    return sum(1 for line in (split / "cases.jsonl").read_text().splitlines() if line.strip())
+
+
+def bench_scaling(work: Path) -> dict[int, Path]:
+    """Time and peak memory of generate and evaluate at 1×, 2×, 4× the cases of one recipe, and
+    --jobs 1 against --jobs 2 at 4×."""
+    section("Scaling: the tiny recipe at 1×, 2×, 4× its cases and worlds")
+    print(f"{'scale':<7}{'worlds':>7}{'cases':>7}{'jobs':>6}{'generate s':>12}{'peak MiB':>10}"
+          f"{'evaluate s':>12}{'peak MiB':>10}{'s / case':>10}")
     splits = {}
-    print(f"{'size':<8}{'worlds':>7}{'cases':>7}{'peak MiB':>10}{'wall s':>9}")
-    for size, (worlds, cases) in SIZES.items():
-        recipe = work / f"tiny-{size}.yaml"
-        recipe.write_text(f"name: tiny-{size}\nseed: 3\nscenes: [tiny-corridor.yaml]\nworlds: {worlds}\n"
-                          f"cases: {{A+P: {cases['A+P']}, P.O.: {cases['P.O.']}, A.O.: {cases['A.O.']}}}\n"
-                          "max_rounds: 4\nwhitening_dim: 16\ntest_conditions: [{lighting: dusk}]\n")
-        out = work / f"split-{size}"
-        mib, wall = peak_rss_mib([TOPOBENCH, "generate", str(recipe), "--out", str(out), "--force", "--quiet"])
-        n = sum(1 for line in (out / "cases.jsonl").read_text().splitlines() if line.strip())
-        print(f"{size:<8}{worlds:>7}{n:>7}{mib:>10.0f}{wall:>9.1f}", flush=True)
-        splits[size] = out
+    for scale in SCALES:
+        for jobs in ((1, 2) if scale == SCALES[-1] else (1,)):
+            cases = {t: n * scale for t, n in BASE_CASES.items()}
+            recipe = work / f"tiny-{scale}x.yaml"
+            recipe.write_text(f"name: tiny-{scale}x\nseed: 3\nscenes: [tiny-corridor]\nworlds: {scale}\n"
+                              f"cases: {{A+P: {cases['A+P']}, P.O.: {cases['P.O.']}, A.O.: {cases['A.O.']}}}\n"
+                              "max_rounds: 4\nwhitening_dim: 16\ntest_conditions: [{lighting: dusk}]\n")
+            out, run = work / f"split-{scale}x-j{jobs}", work / f"run-{scale}x-j{jobs}"
+            g_mib, g_s = peak_rss_mib([TOPOBENCH, "generate", str(recipe), "--out", str(out), "--jobs", str(jobs),
+                                       "--force", "--quiet"])
+            e_mib, e_s = peak_rss_mib([TOPOBENCH, "evaluate", str(out), "--suite", "topobench", "--out", str(run),
+                                       "--jobs", str(jobs), "--force", "--quiet"])
+            n = _count(out)
+            print(f"{f'{scale}×':<7}{scale:>7}{n:>7}{jobs:>6}{g_s:>12.1f}{g_mib:>10.0f}{e_s:>12.1f}{e_mib:>10.0f}"
+                  f"{(g_s + e_s) / n:>10.2f}", flush=True)
+            splits.setdefault(scale, out)
     return splits
 
 
-def bench_evaluate_memory(splits: dict[str, Path], work: Path) -> None:
-    section("Peak memory of evaluate (six baselines, --jobs 1)")
-    print(f"{'size':<8}{'cases':>7}{'peak MiB':>10}{'wall s':>9}")
-    for size, split in splits.items():
-        n = sum(1 for line in (split / "cases.jsonl").read_text().splitlines() if line.strip())
-        mib, wall = peak_rss_mib([TOPOBENCH, "evaluate", str(split), "--suite", str(ROOT / "eval" / "topobench.yaml"),
-                                  "--out", str(work / f"run-{size}"), "--force", "--quiet"])
-        print(f"{size:<8}{n:>7}{mib:>10.0f}{wall:>9.1f}", flush=True)
+def bench_ratslam(split: Path, oracle_cases: int) -> None:
+    section(f"RatSLAM per case on {split.name} (answers checked against the previous implementation)")
+    for line in ratslam_bench.report(split, oracle_cases=oracle_cases):
+        print(line, flush=True)
 
 
 def bench_sweep(split: Path) -> None:
@@ -172,20 +189,23 @@ def bench_scoring() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", type=Path, default=None, help="folder for the generated splits (default: a temporary one)")
-    ap.add_argument("--frames", type=int, default=24, help="frames rendered per scene")
+    ap.add_argument("--frames", type=int, default=24, help="frames rendered per scene and round")
+    ap.add_argument("--rounds", type=int, default=3, help="rendering rounds (the best counts)")
     ap.add_argument("--split", type=Path, default=None,
-                    help="a generated split for the sweep and similarity figures (default: the larger tiny split)")
+                    help="a generated split for the RatSLAM, sweep and similarity figures (default: the 4× tiny split)")
+    ap.add_argument("--oracle-cases", type=int, default=12, help="cases RatSLAM's previous implementation re-runs")
     args = ap.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="topobench-bench-"))
     work.mkdir(parents=True, exist_ok=True)
     print(f"# topobench-sim benchmarks on {os.cpu_count()} CPUs ({time.strftime('%Y-%m-%d')})")
     started = time.perf_counter()
-    bench_render(args.frames)
+    bench_render(args.frames, args.rounds)
     bench_embed()
-    splits = make_splits(work)
-    bench_evaluate_memory(splits, work)
-    bench_sweep(args.split or splits["large"])
-    bench_similarity(args.split or splits["large"])
+    splits = bench_scaling(work)
+    split = args.split or splits[SCALES[-1]]
+    bench_ratslam(split, args.oracle_cases)
+    bench_sweep(split)
+    bench_similarity(split)
     bench_scoring()
     print(f"\n(all in {time.perf_counter() - started:.0f} s; splits in {work})")
     if args.work is None:

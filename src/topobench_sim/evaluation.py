@@ -6,7 +6,7 @@ results.json, sweep.csv, predictions/, table.md, table.tex, curves (DESIGN §2).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -207,6 +207,7 @@ class Run:
     mappers: dict[str, MapperResult]
     predictions: dict[str, Predictions]
     started: float
+    seconds: dict[str, float] = field(default_factory=dict)  # wall seconds per mapper (run.json, not results.json)
 
     def summary(self, name: str) -> ScoreSummary:
         """One mapper's summary: per-type figures, the sweep and the operating points."""
@@ -248,8 +249,8 @@ class Run:
             (tmp / "table.tex").write_text(table_ii_latex(self.results.mappers), encoding="utf-8")
             self.curves(tmp / "curves.png", formats)
             self.ambiguity(tmp / "ambiguity.png", formats)
-            write_results(self.results, {n: r.summary for n, r in self.mappers.items()}, tmp, run_record(self.started),
-                          self.predictions)
+            write_results(self.results, {n: r.summary for n, r in self.mappers.items()}, tmp,
+                          run_record(self.started, self.seconds), self.predictions)
         return Path(out)
 
 
@@ -265,7 +266,11 @@ def run_evaluation(split_paths: Sequence[Path], mappers: Sequence[MapperSpec], *
         raise InputError("evaluate", "no mappers to run", "pass --suite, --mappers, --predictions or --stream")
     model = model or DEFAULT_MAPPING_MODEL
     run = _gather(split_datas(split_paths, model, progress), Path(split_paths[0]))
-    scored = {spec.name: evaluate_mapper(run, spec, grid, executor, progress) for spec in mappers}
+    scored, seconds = {}, {}
+    for spec in mappers:
+        t0 = time.perf_counter()
+        scored[spec.name] = evaluate_mapper(run, spec, grid, executor, progress)
+        seconds[spec.name] = round(time.perf_counter() - t0, 3)
     if predictions is not None:
         scored[Path(predictions).stem] = score_predictions_file(run, Path(predictions))
     if stream is not None:
@@ -274,7 +279,8 @@ def run_evaluation(split_paths: Sequence[Path], mappers: Sequence[MapperSpec], *
     results = Results(params={"splits": [str(p) for p in split_paths], "suite": suite, "model": model,
                               "model_ids": [sd.model_id for sd in run.datas], "grid": grid},
                       provenance=stable_provenance(None, inputs), mappers={n: r.to_json() for n, (r, _) in scored.items()})
-    return Run(results, {n: r for n, (r, _) in scored.items()}, {n: p for n, (_, p) in scored.items()}, started)
+    return Run(results, {n: r for n, (r, _) in scored.items()}, {n: p for n, (_, p) in scored.items()}, started,
+               seconds)
 
 
 def suite_specs(suite: Suite | None, mappers: Sequence[str] = ()) -> list[MapperSpec]:

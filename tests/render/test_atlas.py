@@ -143,3 +143,13 @@ def test_the_reference_path_is_pyrenders_own_shading():
     plain = backend._offscreen(cam.intrinsics.width, cam.intrinsics.height)  # pyrender's shaders, unpatched
     theirs = PyrenderRenderer(world, Condition("dusk"), cam, batching="per-material").render_in(plain, poses)
     assert all(a.tobytes() == b.tobytes() for a, b in zip(ours, theirs))
+
+
+def test_reading_back_colour_alone_gives_the_bytes_of_pyrenders_full_read_back():
+    world = _tiny()
+    r = PyrenderRenderer(world, Condition("night"), camera_model(world.recipe.camera))
+    poses = _route_poses(world, 3)
+    colour_only = r.render(poses)
+    with_depth, depths = r.render(poses, depth=True)  # pyrender's own read-back: colour and depth
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(colour_only, with_depth, strict=True))
+    assert all(d.shape == a.shape[:2] and (d > 0).any() for d, a in zip(depths, with_depth))

@@ -83,3 +83,12 @@ def test_other_seeds_of_every_shipped_recipe_stay_connected(recipe):
         world = build_world(replace(base, seed=1000 + 37 * seed))
         centres = np.array([r.center for r in world.plan.regions])
         assert np.isfinite(GeodesicOracle(world.free).distances(centres[:1], centres)).all(), seed
+
+
+@pytest.mark.parametrize("scene", SCENES[:2], ids=lambda p: p.stem)
+def test_the_floor_graph_is_symmetric_so_a_directed_search_is_exact(scene):
+    from topobench_sim.world.geodesic import grid_graph
+
+    world = build_world(load_recipe(scene))
+    g = grid_graph(world.free)
+    assert g.shape == (world.free.sum(),) * 2 and (g != g.T).nnz == 0

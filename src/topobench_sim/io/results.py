@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
+import os
 import platform
 import subprocess
 import time
@@ -64,10 +65,13 @@ def stable_provenance(seed: int | None, inputs: dict[str, str]) -> dict:
             "seed": seed, "inputs": inputs}
 
 
-def run_record(started: float) -> dict:
-    """The per-run facts that do vary: host, start time and wall time."""
-    return {"host": platform.node(), "python": platform.python_version(),
-            "started_unix": round(started, 3), "wall_s": round(time.time() - started, 3)}
+def run_record(started: float, mapper_s: dict[str, float] | None = None) -> dict:
+    """The per-run facts that do vary: host, start time, wall time (and each mapper's wall seconds)."""
+    doc = {"host": platform.node(), "python": platform.python_version(), "cpus": os.cpu_count(),
+           "started_unix": round(started, 3), "wall_s": round(time.time() - started, 3)}
+    if mapper_s:
+        doc["mapper_wall_s"] = dict(mapper_s)
+    return doc
 
 
 def sweep_csv_text(summaries: dict[str, ScoreSummary]) -> str:

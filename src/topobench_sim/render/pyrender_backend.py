@@ -49,8 +49,35 @@ def _offscreen(width: int, height: int, atlas_shader: bool = False):
                              "install libegl1 libegl-mesa0 libgl1-mesa-dri (make setup does it)") from None
         if atlas_shader:
             ctx._renderer._program_cache = _atlas_program_cache_class()()  # pyrender has no public hook for this
+            ctx._renderer._read_main_framebuffer = _colour_reader(ctx._renderer)
         _CONTEXTS[key] = ctx
     return _CONTEXTS[key]
+
+
+COLOUR_ONLY = 1 << 20  # a render flag pyrender does not use: read back the colour buffer alone
+
+
+def _colour_reader(renderer):
+    """pyrender's framebuffer read-back, which resolves and converts the depth buffer on every frame,
+    made to skip depth when the frame is rendered with COLOUR_ONLY (the same colour bytes; ~10% of a
+    320×240 frame on llvmpipe, benchmarks/render.py)."""
+    from OpenGL import GL
+
+    full = renderer._read_main_framebuffer
+
+    def read(scene, flags):
+        if not flags & COLOUR_ONLY:
+            return full(scene, flags)
+        width, height = renderer._main_fb_dims
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, renderer._main_fb_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, renderer._main_fb)
+        GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, renderer._main_fb)
+        buf = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+        colour = np.flip(np.frombuffer(buf, dtype=np.uint8).reshape((height, width, 3)), axis=0)
+        return colour, None
+
+    return read
 
 
 @lru_cache(maxsize=1)
@@ -234,11 +261,15 @@ class PyrenderRenderer:
     def render_in(self, ctx, poses: np.ndarray, depth: bool = False):
         """`render` in a given offscreen context (tests compare shader sets); the scene's buffers
         then belong to that context."""
+        import pyrender
+
         colours, depths = [], []
+        flags = pyrender.RenderFlags.NONE if depth else COLOUR_ONLY  # COLOUR_ONLY: ignored where not hooked
         for x, y, z, yaw in np.asarray(poses, dtype=float):
             self._place_lamps(x, y)
             self.scene.set_pose(self.cam_node, camera_pose(x, y, z, yaw))
-            colour, dep = ctx.render(self.scene)
+            colour, dep = ctx.render(self.scene, flags)
             colours.append(np.ascontiguousarray(colour[:, :, :3]))
-            depths.append(dep.astype(np.float32))
+            if depth:
+                depths.append(dep.astype(np.float32))
         return (colours, depths) if depth else colours

@@ -12,7 +12,8 @@ _WHERE = {"VPRModel": "model", "l2_normalise": "model", "DEFAULT_MAPPING_MODEL":
           "available": "registry", "get_model": "registry", "Whitening": "whitening", "WhitenedModel": "whitening",
           "fit_whitening": "whitening", "load_whitening": "whitening"}
 
-__all__ = sorted(_WHERE)
+__all__ = ["DEFAULT_MAPPING_MODEL", "DEFAULT_MODEL", "VPRModel", "Whitening", "WhitenedModel", "available", "fit_whitening",
+           "get_model", "l2_normalise", "load_whitening"]
 
 
 def __getattr__(name: str) -> Any:

@@ -25,10 +25,14 @@ MOVES: tuple[tuple[int, int, tuple[tuple[int, int], ...]], ...] = tuple(
 
 
 def grid_graph(free: np.ndarray, res: float = RES) -> csr_matrix:
-    """Sparse graph over all cells (index = row · width + col); edges only between free cells."""
+    """Sparse graph over the free cells, node k the k-th free cell in row-major order (occupied cells
+    are no nodes: a shortest-path search then touches only the floor). It is symmetric: every move
+    has its reverse, and both sweep the same cells."""
     ny, nx = free.shape
     rows, cols, weights = [], [], []
     idx = np.arange(ny * nx).reshape(ny, nx)
+    node = np.full(ny * nx, -1, np.intp)
+    node[np.flatnonzero(free)] = np.arange(int(free.sum()))
 
     def shifted(dx: int, dy: int) -> np.ndarray:
         out = np.zeros_like(free)
@@ -42,10 +46,11 @@ def grid_graph(free: np.ndarray, res: float = RES) -> csr_matrix:
         for sx, sy in swept:
             ok &= shifted(sx, sy)
         src = idx[ok]
-        rows.append(src)
-        cols.append(src + dy * nx + dx)
+        rows.append(node[src])
+        cols.append(node[src + dy * nx + dx])
         weights.append(np.full(src.size, math.hypot(dx, dy) * res))
-    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(ny * nx, ny * nx))
+    n = int(free.sum())
+    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
 
 
 class GeodesicOracle:
@@ -55,6 +60,9 @@ class GeodesicOracle:
         self.free = np.asarray(free, bool)
         self.res = res
         self.graph = grid_graph(self.free, res)
+        self._cells = np.flatnonzero(self.free)  # graph node → grid cell
+        self._node = np.full(self.free.size, -1, np.intp)  # grid cell → graph node (−1: occupied)
+        self._node[self._cells] = np.arange(len(self._cells))
         # For snapping: the nearest free cell of every cell.
         _, (iy, ix) = distance_transform_edt(~self.free, return_indices=True)
         self._snap = iy * self.free.shape[1] + ix
@@ -75,22 +83,22 @@ class GeodesicOracle:
 
     def distances(self, a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
         """(len(a), len(b)) route distances in metres (b defaults to a); inf where unreachable."""
-        ca = self.cell(a)
-        cb = ca if b is None else self.cell(b)
+        ca = self._node[self.cell(a)]
+        cb = ca if b is None else self._node[self.cell(b)]
         uniq, inv = np.unique(ca, return_inverse=True)
-        field = dijkstra(self.graph, directed=False, indices=uniq)
-        return field[inv][:, cb]
+        field = dijkstra(self.graph, directed=True, indices=uniq)  # the graph is symmetric: same distances, faster
+        return field[:, cb][inv]
 
     def path(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Shortest path from a to b as (k, 2) cell centres; empty when b cannot be reached."""
-        ca, cb = int(self.cell(a)[0]), int(self.cell(b)[0])
-        dist, pred = dijkstra(self.graph, directed=False, indices=ca, return_predecessors=True)
+        ca, cb = (int(self._node[self.cell(p)[0]]) for p in (a, b))
+        dist, pred = dijkstra(self.graph, directed=True, indices=ca, return_predecessors=True)
         if not np.isfinite(dist[cb]):
             return np.zeros((0, 2))
-        cells = [cb]
-        while cells[-1] != ca:
-            cells.append(int(pred[cells[-1]]))
-        return self.cell_xy(np.array(cells[::-1]))
+        nodes = [cb]
+        while nodes[-1] != ca:
+            nodes.append(int(pred[nodes[-1]]))
+        return self.cell_xy(self._cells[np.array(nodes[::-1])])
 
     def segment_free(self, p: np.ndarray, q: np.ndarray) -> bool:
         """Whether the straight segment p→q stays on free cells (sampled at a quarter cell)."""
