@@ -23,9 +23,9 @@ $(STAMP): pyproject.toml scripts/setup-system.sh
 # The main job on the embedded defaults: generate the demo split, evaluate the six baselines, write
 # the table, curves, statistics, a Rerun recording of the failures and the HTML report, under $(DEMO_OUT)/.
 demo: $(STAMP)
-	$(BIN)/topobench generate generators/demo.yaml --out $(DEMO_OUT)/split --jobs $(JOBS) --force
+	$(BIN)/topobench generate demo --out $(DEMO_OUT)/split --jobs $(JOBS) --force
 	$(BIN)/topobench stats $(DEMO_OUT)/split --out $(DEMO_OUT)/stats --force
-	$(BIN)/topobench evaluate $(DEMO_OUT)/split --suite eval/topobench.yaml --out $(DEMO_OUT)/run --jobs $(JOBS) --force
+	$(BIN)/topobench evaluate $(DEMO_OUT)/split --suite topobench --out $(DEMO_OUT)/run --jobs $(JOBS) --force
 	$(BIN)/topobench inspect $(DEMO_OUT)/run --failures --mapper gm --out $(DEMO_OUT)/failures-gm.rrd --force
 	$(BIN)/topobench report $(DEMO_OUT)/run --out $(DEMO_OUT)/report --force
 

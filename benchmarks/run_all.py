@@ -72,12 +72,12 @@ def bench_render(frames: int, rounds: int) -> None:
 def bench_embed() -> None:
     from topobench_sim.vpr import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL, get_model
 
-    section("Embedding (240×320 images, onnxruntime CPU): ours against a bare session, batch 4 (the default)")
+    section("Embedding (240×320 images, onnxruntime CPU): ours against a bare session, batch 4 (the default), "
+            "taking turns, best of 5 rounds each")
     print(f"{'model':<20}{'ours img/s':>11}{'bare img/s':>11}{'share':>7}  (≥ {EMBED_SHARE_MIN})")
     for name in (DEFAULT_MODEL, DEFAULT_MAPPING_MODEL):  # typing and mapping
         model = get_model(name)
-        ours = vpr_bench.measure(model, images=32, batches=(4,))[0]
-        bare = vpr_bench.measure_bare(model, images=32, batches=(4,))[0]
+        ours, bare = vpr_bench.measure_share(model, images=32, batch=4, rounds=5)
         print(f"{name:<20}{ours:>11.1f}{bare:>11.1f}{ours / bare:>7.2f}  {_mark(ours / bare >= EMBED_SHARE_MIN)}",
               flush=True)
 

@@ -1,7 +1,8 @@
 """Speed of each mapper's one-pass τ sweep against re-running it once per threshold (prints ratios).
 
 Run: .venv/bin/python benchmarks/sweep.py [SPLIT] [--cases 6] [--grid 101]
-(default split: the shipped example; FAB-MAP needs a generated split with training traversals).
+(default split: the shipped example; FAB-MAP is fitted as evaluation fits it: on the split's
+training traversals, or its default codebook).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 from topobench_sim.errors import InputError
 from topobench_sim.io.split_view import SplitData
 from topobench_sim.mappers import available, default_taus, get_mapper
+from topobench_sim.running import MapperSpec, fitted_mapper
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "example-split"
 
@@ -26,10 +28,10 @@ def measure(split: Path, cases: int = 6, grid: int = 101) -> list[tuple[str, flo
     views = [data.view(c) for c in chosen]
     rows: list = []
     for name in available():
-        mapper = get_mapper(name)
-        taus = default_taus(mapper, grid)
-        try:  # warm-up: FAB-MAP trains its vocabulary and caches each image's words here
-            for v in views:
+        try:  # fitted as evaluation fits it (FAB-MAP: its codebook from the training images, or the default)
+            mapper = fitted_mapper(MapperSpec(name, {}), data)
+            taus = default_taus(mapper, grid)
+            for v in views:  # warm-up: FAB-MAP caches each image's words here
                 mapper.run(v, taus[:1])
         except InputError as exc:
             rows.append((name, exc.what))

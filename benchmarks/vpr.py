@@ -57,6 +57,25 @@ def measure_bare(model, images: int = 32, size: tuple[int, int] = (240, 320), ba
     return rates
 
 
+def measure_share(model, images: int = 32, size: tuple[int, int] = (240, 320), batch: int = 4,
+                  rounds: int = 5) -> tuple[float, float]:
+    """(ours, bare) images per second at one batch size, the two taking turns `rounds` times and each
+    keeping its best round, so that load from other jobs on the machine weighs on both alike."""
+    import onnxruntime as ort
+
+    session = ort.InferenceSession(str(model.path), providers=ort.get_available_providers())
+    imgs = _images(images, size)
+    name, out = model.sidecar.input, model.sidecar.output
+    feeds = [model.preprocess(imgs[a:a + batch]) for a in range(0, len(imgs), batch)]
+    model.embed(imgs[:batch], batch=batch)  # warm-up of both at this batch size
+    session.run([out], {name: feeds[0]})
+    ours = bare = float("inf")
+    for _ in range(rounds):
+        ours = min(ours, _best(lambda: model.embed(imgs, batch=batch), 1))
+        bare = min(bare, _best(lambda: [session.run([out], {name: x}) for x in feeds], 1))
+    return len(imgs) / ours, len(imgs) / bare
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--images", type=int, default=32)

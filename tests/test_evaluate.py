@@ -85,6 +85,30 @@ def test_external_predictions_score_like_topobench_score(example_split, tmp_path
     assert got["operating_points"] == want["operating_points"] and got["sweep"] == want["sweep"]
 
 
+def test_predictions_whose_tau_runs_the_wrong_way_are_refused_in_one_line(example_split, tmp_path):
+    # The shipped predictions with the τ column reversed: an error-like score that was not negated.
+    lines = (example_split / "predictions.csv").read_text().splitlines()
+    rows = [ln.split(",") for ln in lines[1:]]
+    taus = sorted({float(r[1]) for r in rows})
+    flip = {t: f for t, f in zip(taus, reversed(taus))}
+    body = [f"{r[0]},{flip[float(r[1])]:.10g},{r[2]}" for r in rows]
+    bad = tmp_path / "reversed.csv"
+    bad.write_text("\n".join([lines[0], *body]) + "\n")
+    r = run("evaluate", str(example_split), "--predictions", str(bad), "--out", str(tmp_path / "run"), "--quiet")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "reversed.csv" in r.stderr and "larger τ" in r.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_orientation_problem_allows_a_wiggle_not_a_rise():
+    from topobench_sim.evaluation import orientation_problem
+
+    assert orientation_problem([1.0, 0.8, 0.5, 0.0]) is None
+    assert orientation_problem([0.5, 0.52, 0.53, 0.1]) is None  # τ-dependent state: a few cases up and down
+    assert orientation_problem([0.5, 0.6, 0.53]) is None
+    assert "larger τ" in orientation_problem([0.1, 0.5, 0.9])
+
+
 def test_one_pass_equals_per_tau_rerun_for_every_descriptor_mapper(example_split):
     data = SplitData(example_split)
     for name in ("gm", "sm-med", "sm-all", "pbu", "ratslam"):

@@ -57,8 +57,24 @@ def test_report_and_inspect_read_an_external_mapper(runs, tmp_path):
 def test_the_hold_rule_by_hand():
     node = np.array([[3, -1, 5, 5]])
     score = np.array([[0.9, -np.inf, 0.4, 0.7]])
-    got = stream_decisions(node, score, np.array([0.3, 0.5, 0.95]))
-    assert got[0].tolist() == [[3, 3, 5, 5], [3, 3, 3, 5], [-1, -1, -1, -1]]
+    got = stream_decisions(node, score, np.array([0.3, 0.4, 0.5, 0.95]))
+    # A score equal to τ is not accepted (0.4 at τ = 0.4), as greedy matching accepts only above τ.
+    assert got[0].tolist() == [[3, 3, 5, 5], [3, 3, 3, 5], [3, 3, 3, 5], [-1, -1, -1, -1]]
+
+
+def test_rounded_scores_follow_greedy_matching_s_own_rule():
+    # Scores a program printed with two decimals tie with the grid's thresholds: the stream's decisions
+    # are those of GM's accept-and-hold on the same proposals.
+    from topobench_sim.mappers.base import hold_last
+
+    rng = np.random.default_rng(0)
+    node = rng.integers(0, 20, size=(5, 10))
+    score = np.round(rng.random((5, 10)), 2)
+    taus = np.round(np.linspace(0, 1, 101), 10)
+    got = stream_decisions(node, score, taus)
+    for c in range(5):
+        assert np.array_equal(got[c], hold_last(score[c][None, :] > taus[:, None], node[c]))
+    assert (score[:, :, None] == taus[None, None, :]).any()  # ties do occur
 
 
 def test_stream_errors_name_the_line(example_split, tmp_path):

@@ -26,7 +26,7 @@ if TYPE_CHECKING:  # the API's types, imported when used so that `import topoben
     from topobench_sim.records import Split
     from topobench_sim.scoring.summary import ScoreSummary
 
-__all__ = ["CaseView", "MapperOutput", "evaluate", "hold_last", "load_split", "score"]
+__all__ = ["CaseView", "MapperOutput", "__version__", "evaluate", "hold_last", "load_split", "score"]
 
 
 def load_split(path: str | Path) -> "Split":

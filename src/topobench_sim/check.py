@@ -5,17 +5,20 @@ the novelty of A.O. windows, route distances that respect geometry, and roles th
 
 from __future__ import annotations
 
+import functools
 from collections import defaultdict
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from topobench_sim.ambiguity.rederive import case_poses, rederive
 from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, nearest_mapping_distance
-from topobench_sim.records import Case, SplitParams
+from topobench_sim.records import Case, Split, SplitParams
+from topobench_sim.world.recipe import SceneRecipe
 
 TOL = 1e-6
+ROUTE_TOL = 1e-6  # relative: the same poses on the same floor plan (or travelled distances) give the same route
 ROUTE_SLACK = 0.2  # m: geodesic distances are measured on a 0.1 m grid, each end snapped to a cell
 
 
@@ -25,11 +28,17 @@ def _close(a: float | None, b: float | None) -> bool:
     return abs(a - b) <= TOL * max(1.0, abs(a))
 
 
-def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.ndarray], params: SplitParams) -> list[str]:
-    """Violations of DESIGN §3 by one case (empty when it is what its type says)."""
+RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
+
+
+def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.ndarray], params: SplitParams,
+               route: RouteFn | None = None) -> list[str]:
+    """Violations of DESIGN §3 by one case (empty when it is what its type says). `route` measures
+    route distances afresh (from the world, or along the traversal); without it the case's stored
+    `route_to_gt` is used and only checked against the straight line."""
     out = []
     p = params.measure
-    v = rederive(case, poses, desc, p)
+    v = rederive(case, poses, desc, p, route)
     want_kind = REVISIT if case.is_revisit else NOVEL
     test, prior = case_poses(case, poses)
     if v.kind != want_kind:
@@ -52,7 +61,14 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
                 out.append(f"{case.id}: stored {name} {a}, re-derived {b}")
         if case.distractor != m.distractor:
             out.append(f"{case.id}: stored distractor {case.distractor}, re-derived {m.distractor}")
-    if case.is_revisit:
+    if case.is_revisit and route is not None and v.gt[-1]:
+        fresh = np.asarray(v.route_to_gt)
+        off = np.flatnonzero(np.abs(np.asarray(case.route_to_gt) - fresh) > ROUTE_TOL * np.maximum(1.0, fresh))
+        if len(off):
+            j = int(off[0])
+            out.append(f"{case.id}: route_to_gt[{j}] = {case.route_to_gt[j]:.3f} m, but the route measured afresh is "
+                       f"{fresh[j]:.3f} m ({len(off)} map indices differ)")
+    elif case.is_revisit:
         members = list(v.gt[-1])
         if members:  # a route never beats the straight line
             straight = np.min(np.linalg.norm(prior.xy[:, None, :] - prior.xy[None, members, :], axis=2), axis=1)
@@ -90,7 +106,83 @@ def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) 
     return out
 
 
-def check_split(split_dir: Path) -> list[str]:
+class SplitRoutes:
+    """Route distances of a split's cases measured afresh, never read from cases.jsonl (DESIGN §3): on a
+    synthetic split, geodesics through each environment's floor plan, rebuilt from the shipped scene
+    recipes the split records (by sha256), the round's twin mode and the world's seed; on a mined or
+    real split, |Δs| along each traversal and the straight line between traversals. `note` says why
+    a synthetic split's worlds could not be rebuilt (its routes are then only checked against the
+    straight line)."""
+
+    def __init__(self, split_dir: Path, split: Split) -> None:
+        self.split_dir, self.split = Path(split_dir), split
+        self.note: str | None = None
+        self._worlds: dict[str, SceneRecipe] | None = None
+        self._s: dict[str, np.ndarray] = {}
+        if "scenes" in split.recipe:
+            self._worlds = self._world_recipes()
+
+    def _world_recipes(self) -> dict[str, SceneRecipe] | None:
+        import hashlib
+        import json
+
+        from topobench_sim.generate.units import environment
+        from topobench_sim.recipes import packaged
+        from topobench_sim.world import load_recipe
+
+        rec = self.split.recipe
+        try:
+            rounds = json.loads((self.split_dir / "generation" / "report.json").read_text())["rounds"]
+            modes = {int(r["round"]): str(r["twins"]) for r in rounds}
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            self.note = f"no generation report to rebuild the worlds from ({exc})"
+            return None
+        out = {}
+        for text, sha in zip(rec["scenes"], rec.get("scene_sha256", [])):
+            path = packaged("scene").get(Path(text).stem)
+            if path is None or hashlib.sha256(path.read_bytes()).hexdigest() != sha:
+                self.note = f"scene {text} is not a shipped scene with the sha256 split.json records"
+                return None
+            scene = load_recipe(path)
+            for r, mode in modes.items():
+                for k in range(int(rec.get("worlds", 1))):
+                    env, world = environment(scene, r, k, mode)
+                    out[env] = world
+        return out
+
+    @functools.lru_cache(maxsize=2)
+    def _oracle(self, env: str):
+        from topobench_sim.world import GeodesicOracle, build_world
+
+        return GeodesicOracle(build_world(self._worlds[env]).free)
+
+    def _travelled(self, name: str) -> np.ndarray:
+        if name not in self._s:
+            from topobench_sim.io.traversal import read_frames
+
+            frames = read_frames(self.split_dir / "traversals" / name / "frames.csv", check_images=False)
+            self._s[name] = np.array([f.s for f in frames])
+        return self._s[name]
+
+    def for_case(self, case: Case) -> RouteFn | None:
+        """route(prior poses, ground-truth members) → route distance of every map index to the nearest member."""
+        if self._worlds is not None:
+            if case.env not in self._worlds:
+                return None
+            oracle = self._oracle(case.env)
+            return lambda prior, members: oracle.distances(prior.xy[list(members)], prior.xy).min(axis=0)
+        if "scenes" in self.split.recipe:
+            return None
+        from topobench_sim.ambiguity.mining import travel_route
+
+        s = np.r_[self._travelled(case.map.traversal)[list(case.map.frames)],
+                  self._travelled(case.intermediate.traversal)[list(case.intermediate.frames)]
+                  if case.intermediate.frames else np.zeros(0)]
+        segment = np.r_[np.zeros(len(case.map.frames)), np.ones(len(case.intermediate.frames))]
+        return lambda prior, members: travel_route(s, prior.xy, segment)[:, list(members)].min(axis=1)
+
+
+def check_split(split_dir: Path, routes: SplitRoutes | None = None) -> list[str]:
     """Every DESIGN §3 violation of a split on disk, one line each."""
     from topobench_sim.io.descriptors import read_descriptors
     from topobench_sim.io.split import read_split
@@ -98,10 +190,14 @@ def check_split(split_dir: Path) -> list[str]:
 
     split_dir = Path(split_dir)
     split = read_split(split_dir)
+    routes = routes or SplitRoutes(split_dir, split)
     names = case_traversals(split)
     poses = traversal_poses(split_dir, names)
     desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in names}
-    out = [line for c in split.cases for line in check_case(c, poses, desc, split.params)]
+    out = [line for c in sorted(split.cases, key=lambda c: c.env)
+           for line in check_case(c, poses, desc, split.params, routes.for_case(c))]
+    order = {c.id: i for i, c in enumerate(split.cases)}
+    out.sort(key=lambda line: order.get(line.split(":", 1)[0], len(order)))
     return out + check_roles(split.cases, poses, split.params.measure.halo)
 
 
@@ -117,11 +213,15 @@ def verify_split(split_dir: Path, against: Path | None = None) -> tuple[list[str
     lines += diffs
     if pinned.exists():
         lines.append(f"{split_dir}: {'matches' if not diffs else f'{len(diffs)} differences from'} {pinned}")
-    violations = check_split(split_dir)
-    lines += [f"violation: {v}" for v in violations]
     from topobench_sim.io.split import read_split
 
-    n = len(read_split(split_dir).cases)
-    lines.append(f"{split_dir}: {n} cases re-checked against DESIGN §3 from poses and descriptors: "
+    split = read_split(split_dir)
+    routes = SplitRoutes(split_dir, split)
+    violations = check_split(split_dir, routes)
+    lines += [f"violation: {v}" for v in violations]
+    if routes.note:
+        lines.append(f"{split_dir}: route distances checked against the straight line only: {routes.note}")
+    lines.append(f"{split_dir}: {len(split.cases)} cases re-checked against DESIGN §3 from poses, descriptors and "
+                 f"{'straight lines' if routes.note else 'routes measured afresh'}: "
                  f"{len(violations) or 'no'} violation{'s' if len(violations) != 1 else ''}")
     return lines, not diffs and not violations

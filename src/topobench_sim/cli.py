@@ -14,8 +14,8 @@ from topobench_sim.commands.common import Formatter
 from topobench_sim.errors import InputError
 
 FLOW = ("the whole flow (what `make demo` runs):\n"
-        "  topobench generate generators/demo.yaml --out out/demo/split --jobs 2\n"
-        "  topobench evaluate out/demo/split --suite eval/topobench.yaml --out out/demo/run --jobs 2\n"
+        "  topobench generate demo --out out/demo/split --jobs 2\n"
+        "  topobench evaluate out/demo/split --suite topobench --out out/demo/run --jobs 2\n"
         "  topobench inspect out/demo/run --failures --mapper gm --out out/demo/failures-gm.rrd\n"
         "  topobench report out/demo/run --out out/demo/report\n"
         "each command's --help has its own examples")

@@ -5,6 +5,7 @@ results.json, sweep.csv, predictions/, table.md, table.tex, curves (DESIGN §2).
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +33,8 @@ from topobench_sim.scoring.streams import stream_decisions, stream_taus
 from topobench_sim.scoring.summary import OPERATING_POINTS, ScoreSummary, summarise, type_counts
 from topobench_sim.scoring.topology import topological_consistency
 from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL
+
+log = logging.getLogger(__name__)
 
 
 
@@ -68,6 +71,15 @@ def answered_share(pred: np.ndarray) -> list[float]:
     """Per τ, the share of cases a mapper answered (not −1): with its score oriented (DESIGN §3), it
     falls as τ rises — the check that a mapper's thresholds run the right way."""
     return [round(float(v), 6) for v in np.mean(np.asarray(pred) >= 0, axis=0)]
+
+
+def orientation_problem(answered: Sequence[float], slack: float = 0.05) -> str | None:
+    """Why a mapper's τ seems to run the wrong way — it answers more cases at its largest τ than at its
+    smallest (beyond `slack`, the wiggle of a mapper whose state depends on τ) — or None."""
+    if len(answered) >= 2 and answered[-1] > answered[0] + slack:
+        return (f"answers {answered[-1]:.0%} of the cases at the largest τ but {answered[0]:.0%} at the smallest: "
+                "orient the score so that a larger τ never accepts more (negate an error)")
+    return None
 
 
 def _subset_figures(out: Outcomes, mask: np.ndarray, tau_index: int | None) -> dict | None:
@@ -164,8 +176,10 @@ def evaluate_mapper(run: _Cases, spec: MapperSpec, grid: int, executor: Executor
     res = run_mapper(run.datas, spec, taus, executor, progress)
     pred = np.stack([r.pred for r in res])
     summary, extra = score_mapper(run.cases, run.split_of, taus, pred, run.d, res, run.datas)
-    result = MapperResult(spec.params, summary, tuple(mapper.score_range), score_label(mapper),
-                          tuple(answered_share(pred)), extra)
+    answered = tuple(answered_share(pred))
+    if (problem := orientation_problem(answered)) is not None:
+        log.warning("%s %s", spec.name, problem)
+    result = MapperResult(spec.params, summary, tuple(mapper.score_range), score_label(mapper), answered, extra)
     return result, Predictions(run.ids, taus, pred, _stack_per_frame([r.per_frame for r in res]))
 
 
@@ -174,6 +188,8 @@ def score_predictions_file(run: _Cases, path: Path) -> tuple[MapperResult, Predi
     if len(run.datas) != 1:
         raise InputError(path, "a predictions file is scored against one split", "pass one split")
     taus, pred = read_predictions(path, run.datas[0].split, run.datas[0].path)
+    if (problem := orientation_problem(answered_share(pred))) is not None:
+        raise InputError(path, problem)
     summary, extra = score_mapper(run.cases, run.split_of, taus, pred, run.d, None)
     return (MapperResult({"predictions": str(path)}, summary, answered=tuple(answered_share(pred)), extra=extra),
             Predictions(run.ids, taus, pred))

@@ -49,6 +49,25 @@ def test_derived_a_o_window_deletes_the_overlap_and_is_novel():
     kept = np.array(derived.map_keys)
     assert (nearest_mapping_distance(test.poses, mapt.poses.take(kept)) > 3.0).all()
     assert set(range(30, 40)) <= set(kept.tolist()) and not set(range(0, 21)) & set(kept.tolist())
+    assert (np.diff(kept) == 1).all()  # one contiguous piece of the map: no hole for odometry to show
+
+
+def test_derived_map_is_the_longest_piece_left_not_one_with_a_hole():
+    # The test revisits the middle of a straight corridor: deleting the overlap leaves a short piece
+    # before it and a long one after; the derived map is the long piece alone.
+    rng = np.random.default_rng(1)
+    places = rng.normal(size=(40, 16))
+    places[30:] = places[12:22] + 0.05 * rng.normal(size=(10, 16))
+    unit = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
+    xy = np.stack([0.5 * np.arange(40), np.zeros(40)], axis=1)
+    mapt = _track("map", xy, unit(places))
+    test = _track("test", xy[12:22], unit(places[12:22] + 0.1 * rng.normal(size=(10, 16))))
+    route = np.linalg.norm(np.concatenate([xy, xy[12:22]])[:, None] - np.concatenate([xy, xy[12:22]])[None], axis=2)
+    (cand,) = measure_windows(mapt, test, route, MeasureParams(), plan=_kidnapped())
+    derived = derive_novel(cand, mapt, test, MeasureParams())
+    assert derived is not None and derived.verdict.kind == NOVEL
+    # Left after deleting within 3 m of x ∈ [6, 10.5]: keyframes 0–5 (x < 3) and 28–39 (x > 13.5).
+    assert list(derived.map_keys) == list(range(28, 40))
 
 
 def _kidnapped():
@@ -119,7 +138,9 @@ def test_every_mined_case_re_checks_from_poses_and_descriptors(mined):
 def test_same_route_under_strong_appearance_change_gives_no_novel_window(tmp_path, twin_world):
     # The map by day; the same route at night with most objects moved and clutter added. Every test
     # keyframe revisits the map, so no window is novel: whatever is unrecognisable is no case, and the
-    # only A.O. cases are those derived by deleting the overlap — each of them novel.
+    # only A.O. cases are those derived by deleting the overlap — each of them novel. (Here the night is
+    # too changed for what is left of the map to alias it, so there may be none; the real corridor pair,
+    # tests/test_real_corridor.py, has them.)
     world, oracle = twin_world
     route = plan_route(world, oracle, RouteSpec(MAP_TOUR, spacing=0.5, seed=1))
     write_rendered_traversal(world, route, Condition("day"), tmp_path / "day")
@@ -130,8 +151,25 @@ def test_same_route_under_strong_appearance_change_gives_no_novel_window(tmp_pat
     ao = [c for c in split.cases if c.type == "A.O."]
     assert all(c.id.endswith("-ao") for c in ao), [c.id for c in ao]
     assert check_split(tmp_path / "split") == []  # novelty of every derived A.O. case, pose ground truth, roles
-    frames = read_frames(tmp_path / "split" / "traversals" / "day" / "frames.csv")
+    day = read_frames(tmp_path / "split" / "traversals" / "day" / "frames.csv")
+    night = read_frames(tmp_path / "split" / "traversals" / "night" / "frames.csv")
     for c in ao:
-        kept = Poses(np.array([[frames[i].x, frames[i].y] for i in c.map.frames]), np.zeros(len(c.map.frames)))
-        test = Poses(np.array([[frames[i].x, frames[i].y] for i in c.test.frames]), np.zeros(len(c.test.frames)))
+        kept = Poses(np.array([[day[i].x, day[i].y] for i in c.map.frames]), np.zeros(len(c.map.frames)))
+        test = Poses(np.array([[night[i].x, night[i].y] for i in c.test.frames]), np.zeros(len(c.test.frames)))
         assert (nearest_mapping_distance(test, kept) > 3.0).all(), c.id
+
+
+def test_verify_measures_a_mined_split_s_routes_along_the_traversal(mined, tmp_path):
+    import json
+    import shutil
+
+    _, _, split_dir = mined
+    copy = tmp_path / "split"
+    shutil.copytree(split_dir, copy)
+    lines = (copy / "cases.jsonl").read_text().splitlines()
+    i = next(k for k, line in enumerate(lines) if json.loads(line)["type"] in ("A+P", "P.O."))
+    case = json.loads(lines[i])
+    case["route_to_gt"] = [r * 2 + 0.5 for r in case["route_to_gt"]]  # longer than |Δs|, never shorter than the line
+    lines[i] = json.dumps(case)
+    (copy / "cases.jsonl").write_text("\n".join(lines) + "\n")
+    assert any(v.startswith(f"{case['id']}: route_to_gt[") for v in check_split(copy))

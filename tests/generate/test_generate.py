@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -128,3 +129,23 @@ def test_shipped_generator_recipes_load():
 
     for p in sorted((ROOT / "generators").glob("*.yaml")):
         assert load_real(p).pairs if is_real_recipe(p) else load_generator(p).cases
+
+
+@pytest.mark.slow
+def test_verify_measures_route_distances_afresh_from_the_rebuilt_worlds(tiny_split, tmp_path):
+    # A revisit case whose stored routes put the true place's neighbours beyond the halo (so that they
+    # would count as distractors) passes no longer: verify rebuilds each world's floor plan and measures.
+    from topobench_sim.check import SplitRoutes, verify_split
+
+    split_dir = tmp_path / "split"
+    shutil.copytree(tiny_split, split_dir)
+    assert SplitRoutes(split_dir, read_split(split_dir)).note is None  # the worlds were rebuilt
+    lines = (split_dir / "cases.jsonl").read_text().splitlines()
+    i = next(k for k, line in enumerate(lines) if json.loads(line)["type"] in ("A+P", "P.O."))
+    case = json.loads(lines[i])
+    case["route_to_gt"] = [r if r == 0 else r + 4.0 for r in case["route_to_gt"]]
+    lines[i] = json.dumps(case)
+    (split_dir / "cases.jsonl").write_text("\n".join(lines) + "\n")
+    out, ok = verify_split(split_dir)
+    assert not ok
+    assert any(line.startswith(f"violation: {case['id']}: route_to_gt[") and "measured afresh" in line for line in out), out

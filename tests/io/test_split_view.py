@@ -2,7 +2,9 @@
 model, continuous from the intermediate stretch into the test."""
 
 import dataclasses
+import functools
 import math
+import types
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +15,11 @@ from topobench_sim.routes import relative_step
 
 
 def _reachable(obj, seen=None, depth=0):
-    """Every object reachable from `obj` through public attributes, items and dataclass fields."""
+    """Every object reachable from `obj` through attributes (private ones and slots too), items,
+    dataclass fields, closures, bound arguments and default values — stopping at modules, classes and
+    functions' globals, which are the program, not the view."""
     seen = set() if seen is None else seen
-    if id(obj) in seen or depth > 6:
+    if id(obj) in seen or depth > 8 or isinstance(obj, (type, types.ModuleType)):
         return
     seen.add(id(obj))
     yield obj
@@ -25,10 +29,15 @@ def _reachable(obj, seen=None, depth=0):
         children = list(obj.keys()) + list(obj.values())
     elif isinstance(obj, (list, tuple, set, frozenset)):
         children = list(obj)
-    elif dataclasses.is_dataclass(obj):
-        children = [getattr(obj, f.name) for f in dataclasses.fields(obj)]
+    elif isinstance(obj, functools.partial):
+        children = [obj.func, *obj.args, *obj.keywords.values()]
+    elif isinstance(obj, types.FunctionType):
+        children = [c.cell_contents for c in obj.__closure__ or ()] + list(obj.__defaults__ or ())
+    elif isinstance(obj, types.MethodType):
+        children = [obj.__self__, obj.__func__]
     else:
-        children = [getattr(obj, a) for a in dir(obj) if not a.startswith("_") and not callable(getattr(obj, a, None))]
+        names = set(getattr(obj, "__dict__", {})) | {n for k in type(obj).__mro__ for n in getattr(k, "__slots__", ())}
+        children = [getattr(obj, a) for a in sorted(names) if a != "__weakref__" and hasattr(obj, a)]
     for c in children:
         yield from _reachable(c, seen, depth + 1)
 

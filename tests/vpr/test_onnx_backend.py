@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
 import onnx
 import pytest
@@ -17,12 +18,14 @@ from tests.conftest import topobench as run  # in-process: the CLI without proce
 W = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, -1.0, 0.5]], np.float32)
 
 
-def tiny_model(folder: Path, **sidecar_overrides) -> Path:
-    """A 1×1 convolution from RGB to 4 channels on 8×8 inputs, with a sidecar for mean pooling."""
-    x = helper.make_tensor_value_info("pixels", TensorProto.FLOAT, ["N", 3, 8, 8])
+def tiny_model(folder: Path, nhwc: bool = False, **sidecar_overrides) -> Path:
+    """A 1×1 convolution from RGB to 4 channels on 8×8 inputs (NCHW, or NHWC with `nhwc`),
+    with a sidecar for mean pooling."""
+    x = helper.make_tensor_value_info("pixels", TensorProto.FLOAT, ["N", 8, 8, 3] if nhwc else ["N", 3, 8, 8])
     y = helper.make_tensor_value_info("features", TensorProto.FLOAT, ["N", 4, 8, 8])
-    node = helper.make_node("Conv", ["pixels", "w"], ["features"], kernel_shape=[1, 1])
-    graph = helper.make_graph([node], "tiny", [x], [y], [numpy_helper.from_array(W[:, :, None, None], "w")])
+    nodes = [helper.make_node("Transpose", ["pixels"], ["nchw"], perm=[0, 3, 1, 2])] if nhwc else []
+    nodes.append(helper.make_node("Conv", ["nchw" if nhwc else "pixels", "w"], ["features"], kernel_shape=[1, 1]))
+    graph = helper.make_graph(nodes, "tiny", [x], [y], [numpy_helper.from_array(W[:, :, None, None], "w")])
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
     model.ir_version = 8
     path = folder / "tiny.onnx"
@@ -48,6 +51,21 @@ def test_tiny_graph_matches_numpy(tmp_path):
     assert got.dtype == np.float32 and got.shape == (5, 4)
     np.testing.assert_allclose(got, np.array(want), rtol=1e-5, atol=1e-6)
     assert model.id.startswith("tiny-") and model.dim == 4
+
+
+@pytest.mark.parametrize("layout", ["NCHW", "NHWC"])
+def test_preprocessing_gives_the_bits_of_the_plain_array_expression(tmp_path, layout):
+    # The tensor is filled channel by channel in place; the bits must be those of (x / scale − mean) / std
+    # on the stacked float32 images, or every stored descriptor (and the pinned manifest) would move.
+    model = get_model(str(tiny_model(tmp_path, nhwc=layout == "NHWC", layout=layout, mean=[0.485, 0.456, 0.406], std=[0.229, 0.224, 0.225])))
+    rng = np.random.default_rng(1)
+    imgs = [rng.integers(0, 256, (8, 8, 3), dtype=np.uint8) for _ in range(3)] + [rng.integers(0, 256, (16, 12, 3), dtype=np.uint8)]
+    x = np.stack([im if im.shape[:2] == (8, 8) else cv2.resize(im, (8, 8), interpolation=cv2.INTER_AREA)
+                  for im in imgs]).astype(np.float32)
+    want = (x / 255.0 - np.array([0.485, 0.456, 0.406], np.float32)) / np.array([0.229, 0.224, 0.225], np.float32)
+    got = model.preprocess(imgs)
+    assert got.dtype == np.float32 and got.flags.c_contiguous
+    assert np.array_equal(got, want.transpose(0, 3, 1, 2) if layout == "NCHW" else want)
 
 
 def test_images_of_another_size_are_resized(tmp_path):

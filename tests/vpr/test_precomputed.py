@@ -70,3 +70,31 @@ def test_a_file_that_does_not_fit_the_traversal_is_one_line(exported):
         get_model(f"npy:{folder}").rows("corridor-map", _hashes(split, "corridor-map"))
     with pytest.raises(InputError, match="no <traversal>.npy descriptor files"):
         get_model(f"npy:{folder / 'nowhere'}")
+
+
+def test_descriptors_narrower_than_the_whitening_are_whitened_to_their_own_width(exported, tmp_path):
+    split, folder, _ = exported
+    for n in NAMES:  # another tool's 8-d descriptors
+        np.save(folder / f"{n}.npy", np.load(folder / f"{n}.npy")[:, :8])
+    r = run("evaluate", split, "--mappers", "gm", "--model", f"npy:{folder}", "--out", tmp_path / "run", "--quiet")
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_split_rebuilt_in_its_folder_is_whitened_afresh(example_split, tmp_path, monkeypatch):
+    import cv2
+
+    from topobench_sim.io.traversal import read_frames
+    from topobench_sim.vpr.split_models import prepare_split_model
+
+    monkeypatch.setenv("TOPOBENCH_CACHE", str(tmp_path / "cache"))
+    split = tmp_path / "split"
+    shutil.copytree(example_split, split)
+    first, _ = prepare_split_model(split, "seqslam", progress=False)
+    assert prepare_split_model(split, "seqslam", progress=False)[0] == first  # unchanged: the cached whitening
+    # The same folder with other images on the traversals the whitening is fitted on (the example split
+    # has no training traversals, so its map): mirrored frames.
+    map_dir = split / "traversals" / "corridor-map"
+    for f in read_frames(map_dir / "frames.csv"):
+        cv2.imwrite(str(map_dir / f.image), cv2.flip(cv2.imread(str(map_dir / f.image)), 1))
+    second, _ = prepare_split_model(split, "seqslam", progress=False)
+    assert second != first

@@ -119,16 +119,28 @@ def measure_windows(mapt: Track, test: Track, route: np.ndarray, params: Measure
     return out
 
 
+def _longest_run(idx: np.ndarray) -> np.ndarray:
+    """The longest run of consecutive integers in sorted `idx` (the first such run on a tie)."""
+    if len(idx) == 0:
+        return idx
+    starts = np.r_[0, np.flatnonzero(np.diff(idx) != 1) + 1]
+    ends = np.r_[starts[1:], len(idx)]
+    k = int(np.argmax(ends - starts))
+    return idx[starts[k]:ends[k]]
+
+
 def derive_novel(cand: Candidate, mapt: Track, test: Track, params: MeasureParams) -> Candidate | None:
     """The A.O. window made from a revisit window by deleting from the map every mapping keyframe
     within the halo (straight line) of any of its test keyframes, judged again by the kernel (novel by
     construction; a case only when the remaining map aliases it, S⁻ ≥ τ_a); None when the window is
-    no revisit or nothing of the map is left."""
+    no revisit or nothing of the map is left. The map kept is the longest contiguous piece of what is
+    left: a map with a hole would show a mapper, by the odometry step across it, which cases were
+    made this way."""
     if cand.verdict.kind != REVISIT:
         return None
     keys, inter = np.array(cand.test_keys), np.array(cand.inter_keys, dtype=np.intp)
     dist = np.linalg.norm(np.asarray(mapt.poses.xy)[:, None, :] - np.asarray(test.poses.xy)[keys][None, :, :], axis=2)
-    keep = np.flatnonzero(dist.min(axis=1) > params.halo)
+    keep = _longest_run(np.flatnonzero(dist.min(axis=1) > params.halo))
     if len(keep) == 0:
         return None
     tdesc = test.desc[keys]

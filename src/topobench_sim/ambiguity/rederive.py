@@ -3,7 +3,7 @@ window kernel run again on the case's rows, never on its stored `gt` or type (DE
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -32,12 +32,17 @@ def case_poses(case: Case, poses: Mapping[str, Poses]) -> tuple[Poses, Poses]:
 
 
 def rederive(case: Case, poses: Mapping[str, Poses], descriptors: Mapping[str, np.ndarray],
-             params: MeasureParams) -> Verdict:
-    """The kernel's verdict on a stored case. Route distances (needed for a revisit's halo) are the
-    case's `route_to_gt` (zeros for a case stored as novel, whose verdict then differs in kind
-    anyway); `topobench verify` checks them against the poses separately."""
+             params: MeasureParams,
+             route: Callable[[Poses, tuple[int, ...]], np.ndarray] | None = None) -> Verdict:
+    """The kernel's verdict on a stored case. Route distances (a revisit's halo) are measured by
+    `route(prior poses, ground-truth members)` — from the world's floor plan or along the traversal,
+    as `topobench verify` does — or, without it, read from the case's `route_to_gt` (zeros for a case
+    stored as novel, whose verdict then differs in kind anyway)."""
     test, prior = case_poses(case, poses)
-    r2g = np.asarray(case.route_to_gt, dtype=float) if case.route_to_gt else np.zeros(len(prior.yaw))
+    if route is not None:
+        r2g = lambda members: route(prior, members)  # noqa: E731
+    else:
+        r2g = np.asarray(case.route_to_gt, dtype=float) if case.route_to_gt else np.zeros(len(prior.yaw))
     return judge_window(case_similarity(case, descriptors), test, prior, case.n_mapping, params, route_to_gt=r2g)
 
 

@@ -9,6 +9,7 @@ ambiguity from the typing model's similarities.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -79,13 +80,15 @@ def nearest_mapping_distance(test: Poses, mapping: Poses) -> np.ndarray:
 
 
 def judge_window(sim: np.ndarray, test: Poses, prior: Poses, n_mapping: int, params: MeasureParams, *,
-                 route: np.ndarray | None = None, route_to_gt: np.ndarray | None = None) -> Verdict:
+                 route: np.ndarray | None = None,
+                 route_to_gt: np.ndarray | Callable[[tuple[int, ...]], np.ndarray] | None = None) -> Verdict:
     """Classify and type one window.
 
     `sim` is the L×M similarity of the test keyframes to the map indices (M = mapping keyframes,
     then intermediate keyframes of the loop variant), `prior` their poses, `n_mapping` how many of
-    them are mapping keyframes. Route distances come as the M×M `route` or, for a stored case, as
-    its `route_to_gt`; they are needed only for revisits.
+    them are mapping keyframes. Route distances come as the M×M `route`, as a stored case's
+    `route_to_gt`, or as a function giving it from the ground-truth members (a re-check that measures
+    routes from the world); they are needed only for revisits.
 
     Novel: every test keyframe lies farther than the halo (straight line) from every mapping
     keyframe — the intermediate stretch is the robot's own path and does not count. Revisit: not
@@ -110,6 +113,8 @@ def judge_window(sim: np.ndarray, test: Poses, prior: Poses, n_mapping: int, par
         if route is None:
             raise ValueError("a revisit needs route distances (route or route_to_gt)")
         route_to_gt = np.min(np.asarray(route, dtype=float)[:, list(members)], axis=1)
+    if callable(route_to_gt):
+        route_to_gt = route_to_gt(members)
     r2g = np.asarray(route_to_gt, dtype=float)
     m = measure_revisit(sim, members, r2g, n_mapping, alpha=params.alpha, la=params.la, halo=params.halo)
     return Verdict(REVISIT, gt, tuple(float(x) for x in r2g), m, NO_FULL_WINDOW if m is None else None)

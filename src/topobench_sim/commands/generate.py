@@ -9,9 +9,9 @@ from topobench_sim.commands.common import EXECUTOR, QUIET, executor
 
 NAME = "generate"
 HELP = "generate a split at a target ambiguity"
-EXAMPLES = ("topobench generate generators/demo.yaml --out out/demo/split --jobs 2",
-            "RAY_ADDRESS=auto topobench generate generators/topobench-sim.yaml --out /shared/sim --executor ray",
-            "topobench generate generators/real-openloris.yaml --data ~/data/openloris --out out/openloris")
+EXAMPLES = ("topobench generate demo --out out/demo/split --jobs 2",
+            "RAY_ADDRESS=auto topobench generate topobench-sim --out /shared/sim --executor ray",
+            "topobench generate real-openloris --data ~/data/openloris --out out/openloris")
 DESCRIPTION = ("Render the worlds a generator recipe names (mapping tours that never enter each scene's\n"
                "unmapped wing, test tours that do), judge every candidate test window with the typing\n"
                "model (whitened on training worlds), keep those in the requested bands for validation\n"

@@ -25,7 +25,7 @@ from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.extras import require
 from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
-from topobench_sim.generate.units import RenderUnit, run_units, tour, variant_recipe
+from topobench_sim.generate.units import RenderUnit, environment, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
 from topobench_sim.io.manifest import manifest
@@ -36,7 +36,6 @@ from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
 log = logging.getLogger(__name__)
 TRAIN_SEED_OFFSET = 10007
-WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
 OUT_OF_BAND = "out of band"
 
 
@@ -170,8 +169,9 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) 
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
     for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
-        wseed = scene.seed + 101 * r + WORLD_SEED_STRIDE * k
-        world = build_world(variant_recipe(scene, wseed, mode))
+        env, wrecipe = environment(scene, r, k, mode)
+        wseed = wrecipe.seed
+        world = build_world(wrecipe)
         oracle = GeodesicOracle(world.free)
         regions = [x.id for x in world.plan.regions]
         wing = set(world.unmapped_regions())
@@ -179,7 +179,6 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) 
         srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
         visit = sorted(sample | wing, key=regions.index)
-        env = scene.name + (f"-w{k}" if k else "") + (f"-v{r}" if r else "")
         cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
         mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
         units.append(RenderUnit(path, wseed, mode, tour(world, oracle, mapped, mapped[0]), recipe.map_condition,

@@ -35,6 +35,16 @@ def variant_recipe(scene: SceneRecipe, world_seed: int, fidelity_mode: str) -> S
     return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins))
 
 
+WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
+
+
+def environment(scene: SceneRecipe, r: int, k: int, fidelity_mode: str) -> tuple[str, SceneRecipe]:
+    """The name and world recipe of world k of a scene in generation round r (twins per the round's
+    mode): the one rule generation builds its worlds by and `verify` rebuilds them by."""
+    name = scene.name + (f"-w{k}" if k else "") + (f"-v{r}" if r else "")
+    return name, variant_recipe(scene, scene.seed + 101 * r + WORLD_SEED_STRIDE * k, fidelity_mode)
+
+
 def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple[str, ...]:
     """Visit every region in `regions` once, always going to the nearest unvisited one next."""
     centres = np.array([world.plan.region(r).center for r in regions])

@@ -21,6 +21,20 @@ def read_text(path: Path) -> str:
         raise InputError(path, f"not UTF-8 text (byte {exc.start})", "save the file as UTF-8") from None
 
 
+def read_jsonl(path: Path):
+    """(line number, parsed value) of every non-blank line of a JSONL file; a line that is not JSON
+    is one line naming the file and the line."""
+    import json
+
+    for line_no, line in enumerate(read_text(path).splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            yield line_no, json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise InputError(path, f"line {line_no}: not valid JSON: {exc.msg}") from None
+
+
 def read_csv_rows(path: Path) -> list[list[str]]:
     """Every row of a UTF-8 CSV file; a malformed file (a NUL byte, an unclosed quote) is one line."""
     import csv

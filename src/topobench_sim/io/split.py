@@ -8,7 +8,7 @@ from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
-from topobench_sim.io.fields import Fields, load_json, number_record, read_text
+from topobench_sim.io.fields import Fields, load_json, number_record, read_jsonl
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import (CASE_TYPES, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case, MeasureParams,
                                    OdometryNoise, SeqRef, Split, SplitParams)
@@ -125,13 +125,7 @@ def read_cases(path: Path, frame_counts: dict[str, int] | None = None) -> tuple[
         raise InputError(path, "file not found", "a split folder needs cases.jsonl")
     cases: list[Case] = []
     seen: set[str] = set()
-    for line_no, line in enumerate(read_text(path).splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            data = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise InputError(path, f"line {line_no}: not valid JSON: {exc.msg}") from None
+    for line_no, data in read_jsonl(path):
         case = case_from_json(data, path, f"line {line_no}", frame_counts)
         if case.id in seen:
             raise InputError(path, f"line {line_no}, field 'id': duplicate case id {case.id!r}")

@@ -3,6 +3,9 @@ gets of a case (answers left out, DESIGN §3), and what only the scorer reads (p
 
 from __future__ import annotations
 
+import functools
+import itertools
+import weakref
 import zlib
 from pathlib import Path
 
@@ -123,8 +126,23 @@ def traversal_poses(split_dir: Path, names: list[str]) -> dict[str, Poses]:
     return out
 
 
-def _files(paths: list[Path]) -> ImageSource:
+# The image files behind each live ImageSource, by an opaque number: the source (and so the view a
+# mapper gets) holds the number and a bound loader, never a path it could follow into the split. A
+# Python plug-in runs in this process and could still open any file it names; that it does not is the
+# benchmark's contract, as with any published ground truth (docs/baselines.md, "Your own mapper").
+_IMAGE_FILES: dict[int, tuple[Path, ...]] = {}
+_NEXT = itertools.count()
+
+
+def _load_image(token: int, k: int) -> np.ndarray:
     from topobench_sim.vpr.images import load_rgb
 
-    held = tuple(paths)
-    return ImageSource(lambda k: load_rgb(held[k]), len(held))
+    return load_rgb(_IMAGE_FILES[token][k])
+
+
+def _files(paths: list[Path]) -> ImageSource:
+    token = next(_NEXT)
+    _IMAGE_FILES[token] = tuple(paths)
+    source = ImageSource(functools.partial(_load_image, token), len(paths))
+    weakref.finalize(source, _IMAGE_FILES.pop, token, None)
+    return source

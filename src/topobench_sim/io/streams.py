@@ -10,14 +10,13 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.io.fields import read_csv_rows, read_text
+from topobench_sim.io.fields import read_csv_rows, read_jsonl
 from topobench_sim.records import Case
 
 STREAM_COLUMNS = ("case_id", "frame", "node", "score")
@@ -30,13 +29,7 @@ def _records(path: Path, columns: tuple[str, ...]):
     if not path.is_file():
         raise InputError(path, "file not found", "check the path")
     if path.suffix.lower() in (".jsonl", ".ndjson"):
-        for line_no, line in enumerate(read_text(path).splitlines(), start=1):
-            if not line.strip():
-                continue
-            try:
-                obj = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise InputError(path, f"line {line_no}: not valid JSON: {exc.msg}") from None
+        for line_no, obj in read_jsonl(path):
             if not isinstance(obj, dict) or set(obj) != set(columns):
                 raise InputError(path, f"line {line_no}: expected an object with keys {', '.join(columns)}")
             yield line_no, {k: "" if obj[k] is None else str(obj[k]) for k in columns}
@@ -59,6 +52,13 @@ def _int(path: Path, line_no: int, col: str, text: str) -> int:
         raise InputError(path, f"line {line_no}, column '{col}': not an integer: {text!r}") from None
 
 
+def _case_index(path: Path, line_no: int, r: dict[str, str], by_id: dict[str, int]) -> int:
+    i = by_id.get(r["case_id"])
+    if i is None:
+        raise InputError(path, f"line {line_no}: case {r['case_id']!r} is not in the split")
+    return i
+
+
 def read_stream(path: Path, cases: list[Case]) -> tuple[np.ndarray, np.ndarray]:
     """(node, score) arrays of shape (cases, L) for the cases in order (L: the longest test sequence;
     shorter cases are padded with node −1); every test keyframe of every case must be there once."""
@@ -67,9 +67,7 @@ def read_stream(path: Path, cases: list[Case]) -> tuple[np.ndarray, np.ndarray]:
     node = np.full((len(cases), width), -2, np.int64)
     score = np.full((len(cases), width), -np.inf)
     for line_no, r in _records(path, STREAM_COLUMNS):
-        i = by_id.get(r["case_id"])
-        if i is None:
-            raise InputError(path, f"line {line_no}: case {r['case_id']!r} is not in the split")
+        i = _case_index(path, line_no, r, by_id)
         c = cases[i]
         t, j = _int(path, line_no, "frame", r["frame"]), _int(path, line_no, "node", r["node"])
         if not 0 <= t < len(c.test.frames):
@@ -100,9 +98,7 @@ def read_graphs(path: Path, cases: list[Case]) -> list[tuple[np.ndarray, np.ndar
     by_id = {c.id: i for i, c in enumerate(cases)}
     edges: list[list[tuple[int, int]]] = [[] for _ in cases]
     for line_no, r in _records(path, GRAPH_COLUMNS):
-        i = by_id.get(r["case_id"])
-        if i is None:
-            raise InputError(path, f"line {line_no}: case {r['case_id']!r} is not in the split")
+        i = _case_index(path, line_no, r, by_id)
         c = cases[i]
         a, b = _int(path, line_no, "a", r["a"]), _int(path, line_no, "b", r["b"])
         top = c.n_map + len(c.test.frames)

@@ -17,9 +17,10 @@ from topobench_sim.records import SplitParams
 
 
 class ImageSource:
-    """Images by stream index, loaded on demand. It holds no paths a mapper could follow into the split."""
+    """Images by stream index, loaded on demand. It holds no paths a mapper could follow into the split:
+    `load` is a bound loader (a number into the split reader's own table)."""
 
-    __slots__ = ("_load", "_n")
+    __slots__ = ("_load", "_n", "__weakref__")
 
     def __init__(self, load: Callable[[int], np.ndarray], n: int) -> None:
         self._load, self._n = load, n

@@ -36,10 +36,10 @@ def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = 
                          "o", color=f"C{m}", ms=5)
     for ax, t in zip(axes, CASE_TYPES + ("BLA",)):
         ax.set_title(f"L_{t}" if t != "BLA" else "BLA (● = BLA_max)")
-        ax.set_xlabel("τ: fraction of the mapper's range (permissive → strict)")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("test accuracy")
     axes[3].legend(fontsize=7, loc="best")
+    fig.supxlabel("τ: fraction of each mapper's score range (0 permissive → 1 strict)", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path, formats)

@@ -1,6 +1,6 @@
 """A per-keyframe score stream turned into decisions over a τ grid, in one pass (DESIGN §3, Processing):
-after each test keyframe the proposed node is accepted when its score reaches τ, else the previous
-localization stands (initially none) — the rule the built-in mappers follow."""
+after each test keyframe the proposed node is accepted when its score is above τ, else the previous
+localization stands (initially none) — greedy matching's rule, applied to any mapper's proposals."""
 
 from __future__ import annotations
 
@@ -20,10 +20,12 @@ def stream_taus(score: np.ndarray, n: int = 101, score_range: tuple[float, float
 
 
 def stream_decisions(node: np.ndarray, score: np.ndarray, taus: np.ndarray) -> np.ndarray:
-    """(cases, taus, L) localization after each test keyframe: the latest node whose score was ≥ τ."""
+    """(cases, taus, L) localization after each test keyframe: the latest node whose score was above τ
+    (strictly, as greedy matching accepts: a score equal to τ is not enough)."""
+    from topobench_sim.mappers.base import hold_last
+
     node, score, taus = np.asarray(node), np.asarray(score, float), np.asarray(taus, float)
-    accept = (node[:, None, :] >= 0) & (score[:, None, :] >= taus[None, :, None])   # (C, T, L)
-    idx = np.where(accept, np.arange(node.shape[1])[None, None, :], -1)
-    last = np.maximum.accumulate(idx, axis=2)
-    chosen = np.take_along_axis(np.broadcast_to(node[:, None, :], accept.shape), np.maximum(last, 0), axis=2)
-    return np.where(last >= 0, chosen, -1)
+    accept = (node[:, None, :] >= 0) & (score[:, None, :] > taus[None, :, None])   # (C, T, L)
+    choice = np.broadcast_to(node[:, None, :], accept.shape)
+    length = accept.shape[2]
+    return hold_last(accept.reshape(-1, length), choice.reshape(-1, length)).reshape(accept.shape)

@@ -32,7 +32,7 @@ def whitened_model(base: VPRModel, train_dirs: Sequence[Path], dim: int, store: 
     train = np.concatenate([embed_traversal(base, Path(t), progress=progress, root=cache_root) for t in train_dirs])
     if len(train) < 3:
         raise InputError(train_dirs[0], f"{len(train)} frames to fit a whitening on", "give longer training traversals")
-    w = fit_whitening(train, min(dim, len(train) - 1), base.id)
+    w = fit_whitening(train, min(dim, train.shape[1], len(train) - 1), base.id)
     w.save(store)
     return WhitenedModel(base, w)
 
@@ -54,7 +54,8 @@ def prepare_split_model(split_dir: Path, name: str | None, progress: bool = True
     traversals) and embedded into a cache outside the split — evaluation never writes into its input."""
     import hashlib
 
-    from topobench_sim.io.descriptors import descriptor_paths
+    from topobench_sim.io.descriptors import descriptor_paths, image_sha256
+    from topobench_sim.io.traversal import read_frames
     from topobench_sim.io.split import read_split
     from topobench_sim.vpr.cache import embed_traversal
     from topobench_sim.vpr.files import cache_dir
@@ -68,12 +69,18 @@ def prepare_split_model(split_dir: Path, name: str | None, progress: bool = True
     stored = split_model(split_dir, name)
     if stored is not None and all(descriptor_paths(split_dir, stored.id, n)[1].is_file() for n in names):
         return stored.id, split_dir
-    root = cache_dir() / "splits" / hashlib.sha256(str(split_dir.resolve()).encode()).hexdigest()[:16]
     base = get_model(name)
     model = stored
+    train = [split_dir / "training" / "traversals" / t for t in split.recipe.get("training", [])]
+    train = train or [split_dir / "traversals" / m for m in sorted({c.map.traversal for c in split.cases})]
+    # The cache is keyed by the split's place and by the very images a whitening is fitted on, so a
+    # split rebuilt in the same folder never reuses a whitening fitted on its old images.
+    key = hashlib.sha256(str(split_dir.resolve()).encode())
+    for t in (train if model is None else ()):
+        for f in read_frames(t / "frames.csv"):
+            key.update(image_sha256(t / f.image).encode())
+    root = cache_dir() / "splits" / key.hexdigest()[:16]
     if model is None:
-        train = [split_dir / "training" / "traversals" / t for t in split.recipe.get("training", [])]
-        train = train or [split_dir / "traversals" / m for m in sorted({c.map.traversal for c in split.cases})]
         model = whitened_model(base, train, 64, whitening_path(root, base.id), progress, cache_root=root)
     for n in names:
         embed_traversal(model, split_dir / "traversals" / n, progress=progress, root=root)
