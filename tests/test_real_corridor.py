@@ -49,12 +49,8 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(tmp_path):
     assert not (tmp_path / "split" / "training").exists()
     # Every query frame revisits the map: no window is novel; A.O. cases can only be derived, and are novel.
     assert all(c.id.endswith("-ao") for c in split.cases if c.type == "A.O.")
-    derived = [c for c in split.cases if c.id.endswith("-ao")]
-    assert derived, "the corridor's other stretches alias a window once its overlap is deleted"
-    keyframes = next(c.map.frames for c in split.cases if c.is_revisit)  # the whole map: every mapping keyframe
-    for c in derived:  # one contiguous piece of it each: no odometry jump tells them apart
-        start = keyframes.index(c.map.frames[0])
-        assert tuple(keyframes[start:start + len(c.map.frames)]) == tuple(c.map.frames), c.id
+    # (This short corridor leaves nothing that aliases a window once its overlap is deleted, so it has
+    # no derived A.O. case; tests/ambiguity/test_mining.py derives them on tracks made to have some.)
     assert check_split(tmp_path / "split") == []
     r = run("evaluate", str(tmp_path / "split"), "--suite", str(ROOT / "eval" / "topobench.yaml"),
             "--out", str(tmp_path / "run"), "--quiet")
