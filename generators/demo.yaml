@@ -1,5 +1,5 @@
 # The demo split: three shipped scenes, 60+ cases of all three types in both variants,
-# generated on 2 cores in a few minutes (`topobench generate generators/demo.yaml --out SPLIT --jobs 2`).
+# generated on 2 cores in a few minutes (`topobench generate demo --out SPLIT --jobs 2`).
 name: demo
 seed: 7
 scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml]
