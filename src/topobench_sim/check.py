@@ -5,7 +5,6 @@ the novelty of A.O. windows, route distances that respect geometry, and roles th
 
 from __future__ import annotations
 
-import functools
 from collections import defaultdict
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -63,7 +62,7 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
             out.append(f"{case.id}: stored distractor {case.distractor}, re-derived {m.distractor}")
     if case.is_revisit and route is not None and v.gt[-1]:
         fresh = np.asarray(v.route_to_gt)
-        off = np.flatnonzero(np.abs(np.asarray(case.route_to_gt) - fresh) > ROUTE_TOL * np.maximum(1.0, fresh))
+        off = np.flatnonzero(~np.isclose(np.asarray(case.route_to_gt), fresh, rtol=ROUTE_TOL, atol=ROUTE_TOL))
         if len(off):
             j = int(off[0])
             out.append(f"{case.id}: route_to_gt[{j}] = {case.route_to_gt[j]:.3f} m, but the route measured afresh is "
@@ -119,6 +118,7 @@ class SplitRoutes:
         self.note: str | None = None
         self._worlds: dict[str, SceneRecipe] | None = None
         self._s: dict[str, np.ndarray] = {}
+        self._oracles: dict[str, object] = {}
         if "scenes" in split.recipe:
             self._worlds = self._world_recipes()
 
@@ -137,8 +137,12 @@ class SplitRoutes:
         except (OSError, ValueError, KeyError, TypeError) as exc:
             self.note = f"no generation report to rebuild the worlds from ({exc})"
             return None
+        shas = rec.get("scene_sha256") or []
+        if len(shas) != len(rec["scenes"]):
+            self.note = f"split.json records {len(shas)} scene sha256 for {len(rec['scenes'])} scenes"
+            return None
         out = {}
-        for text, sha in zip(rec["scenes"], rec.get("scene_sha256", [])):
+        for text, sha in zip(rec["scenes"], shas):
             path = packaged("scene").get(Path(text).stem)
             if path is None or hashlib.sha256(path.read_bytes()).hexdigest() != sha:
                 self.note = f"scene {text} is not a shipped scene with the sha256 split.json records"
@@ -150,11 +154,25 @@ class SplitRoutes:
                     out[env] = world
         return out
 
-    @functools.lru_cache(maxsize=2)
     def _oracle(self, env: str):
+        """The route oracle of one environment, the last two kept (cases come grouped by environment)."""
         from topobench_sim.world import GeodesicOracle, build_world
 
-        return GeodesicOracle(build_world(self._worlds[env]).free)
+        if env not in self._oracles:
+            while len(self._oracles) >= 2:
+                self._oracles.pop(next(iter(self._oracles)))
+            self._oracles[env] = GeodesicOracle(build_world(self._worlds[env]).free)
+        return self._oracles[env]
+
+    def unknown_environment(self, case: Case) -> str | None:
+        """Why a synthetic split's case names no world its recipe builds (a violation), or None."""
+        if self._worlds is None:
+            return None
+        if case.env not in self._worlds:
+            return f"{case.id}: environment {case.env!r} is no world the split's recipe builds"
+        if case.map.traversal != f"{case.env}-map":
+            return f"{case.id}: map traversal {case.map.traversal!r} is not environment {case.env!r}'s ({case.env}-map)"
+        return None
 
     def _travelled(self, name: str) -> np.ndarray:
         if name not in self._s:
@@ -167,7 +185,7 @@ class SplitRoutes:
     def for_case(self, case: Case) -> RouteFn | None:
         """route(prior poses, ground-truth members) → route distance of every map index to the nearest member."""
         if self._worlds is not None:
-            if case.env not in self._worlds:
+            if self.unknown_environment(case):
                 return None
             oracle = self._oracle(case.env)
             return lambda prior, members: oracle.distances(prior.xy[list(members)], prior.xy).min(axis=0)
@@ -194,8 +212,10 @@ def check_split(split_dir: Path, routes: SplitRoutes | None = None) -> list[str]
     names = case_traversals(split)
     poses = traversal_poses(split_dir, names)
     desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in names}
-    out = [line for c in sorted(split.cases, key=lambda c: c.env)
-           for line in check_case(c, poses, desc, split.params, routes.for_case(c))]
+    out = []
+    for c in sorted(split.cases, key=lambda c: c.env):
+        unknown = routes.unknown_environment(c)
+        out += ([unknown] if unknown else []) + check_case(c, poses, desc, split.params, routes.for_case(c))
     order = {c.id: i for i, c in enumerate(split.cases)}
     out.sort(key=lambda line: order.get(line.split(":", 1)[0], len(order)))
     return out + check_roles(split.cases, poses, split.params.measure.halo)

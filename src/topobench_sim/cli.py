@@ -69,9 +69,25 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("topobench: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # the reader went away (`topobench recipes list | head`): stop quietly, as cat would
+    except BrokenPipeError:
+        if not _stdout_closed():
+            raise  # another pipe broke: not ours to hide
+        # The reader of stdout went away (`topobench recipes list | head`): stop quietly, and let
+        # nothing more reach the closed pipe, not even at exit.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+
+
+def _stdout_closed() -> bool:
+    """Whether stdout is a pipe whose reader has gone (poll reports an error on its write end)."""
+    import select
+
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # no real stdout (replaced, closed): not a closed pipe
+        return False
 
 
 if __name__ == "__main__":

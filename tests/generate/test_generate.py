@@ -149,3 +149,24 @@ def test_verify_measures_route_distances_afresh_from_the_rebuilt_worlds(tiny_spl
     out, ok = verify_split(split_dir)
     assert not ok
     assert any(line.startswith(f"violation: {case['id']}: route_to_gt[") and "measured afresh" in line for line in out), out
+
+
+@pytest.mark.slow
+def test_verify_does_not_fall_back_quietly_when_a_world_cannot_be_rebuilt(tiny_split, tmp_path):
+    from topobench_sim.check import verify_split
+
+    split_dir = tmp_path / "split"
+    shutil.copytree(tiny_split, split_dir)
+    lines = (split_dir / "cases.jsonl").read_text().splitlines()
+    case = json.loads(lines[0])
+    case["env"] = case["env"] + "-x"  # a world the recipe never builds
+    (split_dir / "cases.jsonl").write_text("\n".join([json.dumps(case), *lines[1:]]) + "\n")
+    out, ok = verify_split(split_dir)
+    assert not ok and any(f"{case['id']}: environment" in line for line in out), out
+    # Without the scenes' sha256 the worlds are not rebuilt, and verify says so instead of claiming fresh routes.
+    (split_dir / "cases.jsonl").write_text("\n".join(lines) + "\n")
+    doc = json.loads((split_dir / "split.json").read_text())
+    del doc["recipe"]["scene_sha256"]
+    (split_dir / "split.json").write_text(json.dumps(doc))
+    out, _ = verify_split(split_dir)
+    assert any("straight line only" in line for line in out) and not any("measured afresh" in line for line in out), out

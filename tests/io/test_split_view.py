@@ -76,3 +76,21 @@ def test_odometry_is_continuous_from_the_intermediate_stretch_into_the_test(exam
     assert np.allclose(kodo[len(kid.map.frames)], 0)
     assert np.array_equal(kodo[len(kid.map.frames) + 1:], odo[n + i + 1:])
     assert not np.array_equal(odo[n + i + 1:, 0], np.round(odo[n + i + 1:, 0]))  # noisy, not the ground truth
+
+
+def test_images_survive_copies_and_refuse_to_travel_without_the_split(example_split):
+    import copy
+    import gc
+    import pickle
+
+    import pytest
+
+    data = SplitData(example_split)
+    view = data.view(data.split.cases[0])
+    copied = copy.deepcopy(view)  # a mapper may copy the view it got
+    first = view.image(0)
+    del view
+    gc.collect()
+    assert np.array_equal(copied.image(0), first)
+    with pytest.raises(TypeError, match="only in the process that read the split"):
+        pickle.dumps(copied.images)

@@ -68,6 +68,13 @@ def test_preprocessing_gives_the_bits_of_the_plain_array_expression(tmp_path, la
     assert np.array_equal(got, want.transpose(0, 3, 1, 2) if layout == "NCHW" else want)
 
 
+def test_an_image_that_is_not_rgb_is_refused_by_name(tmp_path):
+    model = get_model(str(tiny_model(tmp_path)))
+    for bad in (np.zeros((8, 8), np.uint8), np.zeros((8, 8, 1), np.uint8), np.zeros((8, 8, 4), np.uint8)):
+        with pytest.raises(ValueError, match=r"image 1 has shape .* RGB images \(H, W, 3\)"):
+            model.preprocess([np.zeros((8, 8, 3), np.uint8), bad])
+
+
 def test_images_of_another_size_are_resized(tmp_path):
     model = get_model(str(tiny_model(tmp_path)))
     flat = np.full((32, 48, 3), 200, np.uint8)

@@ -33,6 +33,16 @@ class ImageSource:
             raise IndexError(f"image {k} of {self._n}")
         return self._load(k)
 
+    def __copy__(self) -> "ImageSource":
+        return self  # immutable; a copy must not outlive the images it names
+
+    def __deepcopy__(self, memo: dict) -> "ImageSource":
+        return self
+
+    def __reduce__(self):
+        raise TypeError("images load only in the process that read the split: load them there "
+                        "(view.image(k)) and send the arrays")
+
 
 @dataclass(frozen=True)
 class CaseView:

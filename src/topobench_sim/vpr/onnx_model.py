@@ -178,6 +178,8 @@ class OnnxModel:
         mean, std, scale = np.array(s.mean, np.float32), np.array(s.std, np.float32), np.float32(s.input_scale)
         out = np.empty((len(images), 3, h, w) if s.layout == "NCHW" else (len(images), h, w, 3), np.float32)
         for i, im in enumerate(images):
+            if np.ndim(im) != 3 or np.shape(im)[2] != 3:
+                raise ValueError(f"image {i} has shape {np.shape(im)}; the model takes RGB images (H, W, 3)")
             im = resize(im, h, w, s.resize)
             for c in range(3):
                 ch = out[i, c] if s.layout == "NCHW" else out[i, :, :, c]
