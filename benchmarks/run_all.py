@@ -128,15 +128,6 @@ def bench_sweep(split: Path) -> None:
             print(f"{row[0]:<10}{row[1]:>12.3f}{row[2]:>12.3f}{row[2] / row[1]:>8.1f}×", flush=True)
 
 
-def _best(fn, repeat: int) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def bench_similarity(split: Path) -> None:
     """Our similarity paths against np.matmul on the same, already gathered, operands."""
     from topobench_sim.ambiguity.rederive import case_similarity
@@ -153,14 +144,14 @@ def bench_similarity(split: Path) -> None:
                                 desc[c.intermediate.traversal][list(c.intermediate.frames)]])
         gathered.append((desc[c.test.traversal][list(c.test.frames)], np.ascontiguousarray(prior.T)))
     flops = sum(2 * a.shape[0] * a.shape[1] * b.shape[1] for a, b in gathered)
-    t_raw = _best(lambda: [a @ b for a, b in gathered], 20)
-    t_case = _best(lambda: [case_similarity(c, desc) for c in cases], 20)
-    t_view = _best(lambda: [data.view(c).sim for c in cases], 3)
+    t_raw = vpr_bench.best_seconds(lambda: [a @ b for a, b in gathered], 20)
+    t_case = vpr_bench.best_seconds(lambda: [case_similarity(c, desc) for c in cases], 20)
+    t_view = vpr_bench.best_seconds(lambda: [data.view(c).sim for c in cases], 3)
     pairs = [(desc[a], desc[b]) for a in names for b in names if a != b][:20]
     pflops = sum(2 * a.shape[0] * a.shape[1] * b.shape[0] for a, b in pairs)
     pre = [(a, np.ascontiguousarray(b.T)) for a, b in pairs]
-    t_praw = _best(lambda: [a @ b for a, b in pre], 20)
-    t_pair = _best(lambda: [a @ b.T for a, b in pairs], 20)
+    t_praw = vpr_bench.best_seconds(lambda: [a @ b for a, b in pre], 20)
+    t_pair = vpr_bench.best_seconds(lambda: [a @ b.T for a, b in pairs], 20)
     section(f"Similarity matrices ({len(cases)} cases of {split.name}, {gathered[0][0].shape[1]}-d float32)")
     print(f"{'path':<44}{'GFLOP/s':>9}{'share of numpy':>16}")
     print(f"{'numpy matmul, case shapes, pre-gathered':<44}{flops / t_raw / 1e9:>9.2f}{1:>15.0%}")
@@ -180,7 +171,7 @@ def bench_scoring() -> None:
     types = rng.integers(0, len(CASE_TYPES), cases)
     success = rng.random((cases, taus)) > 0.5
     mask = rng.random(cases) > 0.2
-    t = _best(lambda: bla(*type_counts(types, success, mask)), 20)
+    t = vpr_bench.best_seconds(lambda: bla(*type_counts(types, success, mask)), 20)
     section("Scoring")
     print(f"counts + BLA over {cases} cases × {taus} thresholds: {t * 1e3:.2f} ms "
           f"({cases * taus / t / 1e6:.0f} M outcomes/s)")

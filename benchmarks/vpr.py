@@ -26,7 +26,8 @@ def _images(images: int, size: tuple[int, int]) -> list[np.ndarray]:
     return [rng.integers(0, 256, (*size, 3), dtype=np.uint8) for _ in range(images)]
 
 
-def _best(fn, repeat: int = 3) -> float:
+def best_seconds(fn, repeat: int = 3) -> float:
+    """The fastest of `repeat` timed calls of `fn`, in seconds (the benchmarks' one timing rule)."""
     best = float("inf")
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -39,7 +40,7 @@ def measure(model, images: int = 32, size: tuple[int, int] = (240, 320), batches
     """Images per second of `model.embed` at each batch size, on random images of `size` (H, W)."""
     imgs = _images(images, size)
     model.embed(imgs[:2], batch=2)  # warm-up: session creation, first allocation
-    return [len(imgs) / _best(lambda b=b: model.embed(imgs, batch=b)) for b in batches]
+    return [len(imgs) / best_seconds(lambda b=b: model.embed(imgs, batch=b)) for b in batches]
 
 
 def measure_bare(model, images: int = 32, size: tuple[int, int] = (240, 320), batches=BATCHES) -> list[float]:
@@ -53,7 +54,7 @@ def measure_bare(model, images: int = 32, size: tuple[int, int] = (240, 320), ba
     rates = []
     for b in batches:
         feeds = [model.preprocess(imgs[a:a + b]) for a in range(0, len(imgs), b)]
-        rates.append(len(imgs) / _best(lambda f=feeds: [session.run([out], {name: x}) for x in f]))
+        rates.append(len(imgs) / best_seconds(lambda f=feeds: [session.run([out], {name: x}) for x in f]))
     return rates
 
 
@@ -71,8 +72,8 @@ def measure_share(model, images: int = 32, size: tuple[int, int] = (240, 320), b
     session.run([out], {name: feeds[0]})
     ours = bare = float("inf")
     for _ in range(rounds):
-        ours = min(ours, _best(lambda: model.embed(imgs, batch=batch), 1))
-        bare = min(bare, _best(lambda: [session.run([out], {name: x}) for x in feeds], 1))
+        ours = min(ours, best_seconds(lambda: model.embed(imgs, batch=batch), 1))
+        bare = min(bare, best_seconds(lambda: [session.run([out], {name: x}) for x in feeds], 1))
     return len(imgs) / ours, len(imgs) / bare
 
 

@@ -207,8 +207,8 @@ def check_split(split_dir: Path, routes: SplitRoutes | None = None) -> list[str]
     from topobench_sim.io.split_view import case_traversals, traversal_poses
 
     split_dir = Path(split_dir)
-    split = read_split(split_dir)
-    routes = routes or SplitRoutes(split_dir, split)
+    routes = routes or SplitRoutes(split_dir, read_split(split_dir))
+    split = routes.split  # read once: reading a split checks every traversal's frames
     names = case_traversals(split)
     poses = traversal_poses(split_dir, names)
     desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in names}

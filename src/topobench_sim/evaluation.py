@@ -188,10 +188,11 @@ def score_predictions_file(run: _Cases, path: Path) -> tuple[MapperResult, Predi
     if len(run.datas) != 1:
         raise InputError(path, "a predictions file is scored against one split", "pass one split")
     taus, pred = read_predictions(path, run.datas[0].split, run.datas[0].path)
-    if (problem := orientation_problem(answered_share(pred))) is not None:
+    answered = tuple(answered_share(pred))
+    if (problem := orientation_problem(answered)) is not None:
         raise InputError(path, problem)
     summary, extra = score_mapper(run.cases, run.split_of, taus, pred, run.d, None)
-    return (MapperResult({"predictions": str(path)}, summary, answered=tuple(answered_share(pred)), extra=extra),
+    return (MapperResult({"predictions": str(path)}, summary, answered=answered, extra=extra),
             Predictions(run.ids, taus, pred))
 
 

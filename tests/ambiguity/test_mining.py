@@ -29,19 +29,27 @@ def _track(name, xy, desc):
     return Track(name, np.arange(len(xy)), Poses(xy, np.zeros(len(xy))), s, desc)
 
 
-def test_derived_a_o_window_deletes_the_overlap_and_is_novel():
-    # A map corridor of 40 keyframes 0.5 m apart whose keyframes 30–39 look like 5–14; the test
-    # revisits keyframes 5–14. Deleting every mapping keyframe within 3 m of the window leaves the
-    # look-alikes, so the derived window is novel and aliased.
-    rng = np.random.default_rng(0)
+def _corridor_revisit(first: int, seed: int):
+    """A map corridor of 40 keyframes 0.5 m apart whose keyframes 30–39 look like `first`…`first`+9,
+    and a test that revisits those ten: (map, test, the one kidnapped candidate window)."""
+    rng = np.random.default_rng(seed)
     places = rng.normal(size=(40, 16))
-    places[30:] = places[5:15] + 0.05 * rng.normal(size=(10, 16))
+    seen = slice(first, first + 10)
+    places[30:] = places[seen] + 0.05 * rng.normal(size=(10, 16))
     unit = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
     xy = np.stack([0.5 * np.arange(40), np.zeros(40)], axis=1)
     mapt = _track("map", xy, unit(places))
-    test = _track("test", xy[5:15], unit(places[5:15] + 0.1 * rng.normal(size=(10, 16))))
-    route = np.linalg.norm(np.concatenate([xy, xy[5:15]])[:, None] - np.concatenate([xy, xy[5:15]])[None], axis=2)
+    test = _track("test", xy[seen], unit(places[seen] + 0.1 * rng.normal(size=(10, 16))))
+    both = np.concatenate([xy, xy[seen]])
+    route = np.linalg.norm(both[:, None] - both[None], axis=2)
     (cand,) = measure_windows(mapt, test, route, MeasureParams(), plan=_kidnapped())
+    return mapt, test, cand
+
+
+def test_derived_a_o_window_deletes_the_overlap_and_is_novel():
+    # The test revisits keyframes 5–14. Deleting every mapping keyframe within 3 m of the window
+    # leaves the look-alikes at 30–39, so the derived window is novel and aliased.
+    mapt, test, cand = _corridor_revisit(5, seed=0)
     assert cand.verdict.kind == REVISIT and cand.type == "A+P"  # the look-alikes at 30–39 alias it
     derived = derive_novel(cand, mapt, test, MeasureParams())
     assert derived is not None and derived.derived and derived.type == "A.O." and derived.case_id.endswith("-ao")
@@ -53,17 +61,9 @@ def test_derived_a_o_window_deletes_the_overlap_and_is_novel():
 
 
 def test_derived_map_is_the_longest_piece_left_not_one_with_a_hole():
-    # The test revisits the middle of a straight corridor: deleting the overlap leaves a short piece
-    # before it and a long one after; the derived map is the long piece alone.
-    rng = np.random.default_rng(1)
-    places = rng.normal(size=(40, 16))
-    places[30:] = places[12:22] + 0.05 * rng.normal(size=(10, 16))
-    unit = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
-    xy = np.stack([0.5 * np.arange(40), np.zeros(40)], axis=1)
-    mapt = _track("map", xy, unit(places))
-    test = _track("test", xy[12:22], unit(places[12:22] + 0.1 * rng.normal(size=(10, 16))))
-    route = np.linalg.norm(np.concatenate([xy, xy[12:22]])[:, None] - np.concatenate([xy, xy[12:22]])[None], axis=2)
-    (cand,) = measure_windows(mapt, test, route, MeasureParams(), plan=_kidnapped())
+    # The test revisits the middle of the corridor (keyframes 12–21): deleting the overlap leaves a
+    # short piece before it and a long one after; the derived map is the long piece alone.
+    mapt, test, cand = _corridor_revisit(12, seed=1)
     derived = derive_novel(cand, mapt, test, MeasureParams())
     assert derived is not None and derived.verdict.kind == NOVEL
     # Left after deleting within 3 m of x ∈ [6, 10.5]: keyframes 0–5 (x < 3) and 28–39 (x > 13.5).
