@@ -5,7 +5,8 @@ window of L test keyframes judged by the window kernel (ground truth from poses,
 straight-line distances, revisits recognisable at T2); route distance along the map is the
 difference of travelled distance; an A.O. case is also made from each revisit window by deleting
 from the map every mapping keyframe within the halo of its test keyframes. Roles per block of the
-test traversals with a gap of the halo, so validation and test never share a place.
+test traversals with a gap of the halo, so validation and test never share a place; validation
+blocks are chosen among those that hold cases, so that every type with enough cases is validated.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 
 from topobench_sim.ambiguity.mining import (KEYFRAME_SIM, Candidate, Track, WindowPlan, derive_novel,
                                             keyframes_by_similarity, measure_windows, travel_route)
-from topobench_sim.ambiguity.roles import block_roles, window_role
+from topobench_sim.ambiguity.roles import RoleWindow, block_roles, role_counts, window_role
 from topobench_sim.ambiguity.window import Poses
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import link_or_copy, staged_dir
@@ -31,6 +32,7 @@ from topobench_sim.records import CASE_TYPES, Case, MeasureParams, SeqRef, Split
 from topobench_sim.vpr.names import DEFAULT_MODEL
 
 ROLE_GAP = "role gap"
+BLOCK_WINDOWS = 2  # role blocks of two windows' length: fine enough to hold validation near its share
 
 
 @dataclass(frozen=True)
@@ -58,35 +60,54 @@ def _case(c: Candidate, env: str, role: str, prefix: str) -> Case:
                 s_plus=rnd(m.s_plus), s_minus=rnd(m.s_minus), ratio=rnd(m.ratio), distractor=m.distractor)
 
 
-def test_roles(tests: Sequence[Track], params: MeasureParams, val_share: float, seed: int, env: str) -> dict[str, np.ndarray]:
-    """Block roles of every test keyframe of one environment's test traversals (all of them together,
-    so no two traversals of the same place give it different roles)."""
-    roles = block_roles([t.poses.xy for t in tests], val_share, seed, 4 * params.L, params.halo, key=env)
-    return {t.name: r for t, r in zip(tests, roles)}
-
-
-def mine_cases(mapt: Track, tests: Sequence[Track], params: MeasureParams, plan: WindowPlan,
-               roles: dict[str, np.ndarray], *, env: str, prefix: str = "") -> Mined:
-    """Every case of a map and its test traversals of one environment; `roles` from `test_roles`."""
-    windows: Counter = Counter()
-    cases = []
+def mine_windows(mapt: Track, tests: Sequence[Track], params: MeasureParams, plan: WindowPlan) -> list[Candidate]:
+    """Every judged window of a map and its test traversals, each revisit followed by the A.O. window
+    derived from it (when there is one)."""
+    out = []
     for test in tests:
-        kf_roles = roles[test.name]
         xy = np.concatenate([mapt.poses.xy, test.poses.xy])
         route = travel_route(np.r_[mapt.s, test.s], xy, np.r_[np.zeros(len(mapt)), np.ones(len(test))])
         for c in measure_windows(mapt, test, route, params, plan):
             derived = derive_novel(c, mapt, test, params)
-            for w in (c, derived) if derived is not None else (c,):
-                if w.type is None:
-                    windows[w.verdict.reason + (" (derived)" if w.derived else "")] += 1
-                    continue
-                role = window_role(kf_roles, w.test_keys)
-                if role is None:
-                    windows[ROLE_GAP] += 1
-                    continue
-                windows[w.type + (" (derived)" if w.derived else "")] += 1
-                cases.append(_case(w, env, role, prefix))
-    return Mined(tuple(cases), dict(sorted(windows.items())))
+            out += [c] if derived is None else [c, derived]
+    return out
+
+
+@dataclass(frozen=True)
+class TestRoles:
+    """The role of every test keyframe, by test traversal, and why a type has no validation case."""
+
+    by_track: dict[str, np.ndarray]
+    notes: tuple[str, ...] = ()
+
+
+def test_roles(tests: Sequence[Track], windows: Sequence[Candidate], params: MeasureParams, val_share: float,
+               seed: int, env: str) -> TestRoles:
+    """Block roles of every test keyframe of one environment's test traversals (all of them together,
+    so no two traversals of the same place give it different roles), validation blocks chosen among
+    those that hold the typed `windows` (ambiguity/roles.py)."""
+    index = {t.name: i for i, t in enumerate(tests)}
+    typed = [RoleWindow(index[w.test], w.test_keys, w.type) for w in windows if w.type is not None and w.test in index]
+    drawn = block_roles([t.poses.xy for t in tests], typed, val_share, seed, BLOCK_WINDOWS * params.L, params.halo,
+                        key=env)
+    return TestRoles({t.name: r for t, r in zip(tests, drawn.roles)}, drawn.notes)
+
+
+def mine_cases(windows: Sequence[Candidate], roles: TestRoles, *, env: str, prefix: str = "") -> Mined:
+    """The cases among judged windows of one environment (`mine_windows`), with roles from `test_roles`."""
+    counts: Counter = Counter()
+    cases = []
+    for w in windows:
+        if w.type is None:
+            counts[w.verdict.reason + (" (derived)" if w.derived else "")] += 1
+            continue
+        role = window_role(roles.by_track[w.test], w.test_keys)
+        if role is None:
+            counts[ROLE_GAP] += 1
+            continue
+        counts[w.type + (" (derived)" if w.derived else "")] += 1
+        cases.append(_case(w, env, role, prefix))
+    return Mined(tuple(cases), dict(sorted(counts.items())))
 
 
 def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DEFAULT_MODEL,
@@ -116,8 +137,9 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
         desc = {t.name: embed_traversal(wm, tmp / "traversals" / t.name, progress=progress) for t in travs}
         tracks = [keyframe_track(t, desc[t.name]) for t in travs]
         env = travs[0].meta.env
-        roles = test_roles(tracks[1:], params, val_share, seed, env)
-        mined = mine_cases(tracks[0], tracks[1:], params, plan, roles, env=env)
+        windows = mine_windows(tracks[0], tracks[1:], params, plan)
+        roles = test_roles(tracks[1:], windows, params, val_share, seed, env)
+        mined = mine_cases(windows, roles, env=env)
         if not mined.cases:
             raise InputError(map_dir, "no case could be mined", "check that the test traversals revisit the map")
         sp = SplitParams(name=name or f"{travs[0].meta.env}-mined", model=wm.id, seed=seed, measure=params, d=d,
@@ -129,5 +151,6 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
                   "counts": {t: sum(c.type == t for c in mined.cases) for t in CASE_TYPES}}
         split = Split(sp, mined.cases, recipe)
         write_split_files(split, tmp)
-        write_generation_report(tmp, GenerationReport(mined.windows, "block", details={"counts": recipe["counts"]}))
+        details = {"counts": recipe["counts"], "by_role": role_counts(mined.cases), "validation": list(roles.notes)}
+        write_generation_report(tmp, GenerationReport(mined.windows, "block", details=details))
     return split

@@ -50,6 +50,13 @@ def run(args: argparse.Namespace) -> int:
     split = mine(args.map, args.tests, args.out, model=args.model, whitening=args.whitening,
                  params=MeasureParams(L=args.L, t2=args.t2), plan=WindowPlan(stride=args.stride, variants=variants),
                  d=args.d, setting=args.setting, seed=args.seed, force=args.force, progress=not args.quiet)
+    from topobench_sim.ambiguity.roles import role_counts
+    from topobench_sim.io.generation_report import read_generation_report
+
     counts = split.recipe["counts"]
     print(f"{len(split.cases)} cases ({', '.join(f'{t} {n}' for t, n in counts.items())}) → {args.out}")
+    for role, by_type in role_counts(split.cases).items():
+        print(f"  {role:<5}" + ", ".join(f"{t} {n}" for t, n in by_type.items()))
+    for note in read_generation_report(args.out).details.get("validation", []):
+        print(f"  {note}")
     return 0

@@ -74,11 +74,28 @@ def load_real(path: Path | str) -> RealRecipe:
                       stride_m=f.float("stride_m", None, minimum=0.0, nullable=True))
 
 
+def _roles(recipe: RealRecipe, env_of: dict[str, str], tracks: dict, judged: dict, params: MeasureParams):
+    """Block roles per environment over all its test traversals and the windows of every map of it."""
+    from topobench_sim.mine import TestRoles, test_roles
+
+    by_env: dict[str, set[str]] = {}
+    for m, tests in recipe.pairs:
+        by_env.setdefault(env_of[m], set()).update(tests)
+    by_track, notes = {}, []
+    for env, tests in sorted(by_env.items()):
+        windows = [w for m, _ in recipe.pairs if env_of[m] == env for w in judged[m]]
+        drawn = test_roles([tracks[t] for t in sorted(tests)], windows, params, recipe.val_share, recipe.seed, env)
+        by_track.update(drawn.by_track)
+        notes += [f"{env}: {n}" for n in drawn.notes]
+    return TestRoles(by_track, tuple(notes))
+
+
 def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool = False, progress: bool = True) -> dict:
     """Import, whiten, mine and write; returns the counts per type and pair."""
     from topobench_sim.adapters import formats
     from topobench_sim.ambiguity.mining import WindowPlan
-    from topobench_sim.mine import keyframe_track, mine_cases, test_roles
+    from topobench_sim.ambiguity.roles import role_counts
+    from topobench_sim.mine import keyframe_track, mine_cases, mine_windows
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
     from topobench_sim.vpr.split_models import whitened_model, whitening_path
@@ -107,16 +124,12 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
         desc = {n: embed_traversal(model, tmp / "traversals" / n, progress=progress) for n in names}
         tracks = {n: keyframe_track(travs[n], desc[n]) for n in names}
         params = MeasureParams(L=recipe.L, t2=recipe.t2)
-        by_env: dict[str, set[str]] = {}
-        for m, tests in recipe.pairs:
-            by_env.setdefault(travs[m].meta.env, set()).update(tests)
-        roles = {}
-        for env, tests in sorted(by_env.items()):
-            roles.update(test_roles([tracks[t] for t in sorted(tests)], params, recipe.val_share, recipe.seed, env))
+        plan = WindowPlan(stride=recipe.stride)
+        judged = {m: mine_windows(tracks[m], [tracks[t] for t in tests], params, plan) for m, tests in recipe.pairs}
+        roles = _roles(recipe, {m: travs[m].meta.env for m in maps}, tracks, judged, params)
         cases, per_pair, windows = [], {}, Counter()
         for m, tests in recipe.pairs:
-            mined = mine_cases(tracks[m], [tracks[t] for t in tests], params, WindowPlan(stride=recipe.stride), roles,
-                               env=travs[m].meta.env, prefix=f"{m}--")
+            mined = mine_cases(judged[m], roles, env=travs[m].meta.env, prefix=f"{m}--")
             per_pair[m] = {t: sum(c.type == t for c in mined.cases) for t in CASE_TYPES}
             windows.update(mined.windows)
             cases += mined.cases
@@ -128,5 +141,7 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
                 "pairs": [{"map": m, "tests": list(t)} for m, t in recipe.pairs], "counts_per_map": per_pair,
                 "whitening": "fitted on the maps", "role_unit": "block"}
         write_split_files(Split(sp, tuple(cases), meta), tmp)
-        write_generation_report(tmp, GenerationReport(dict(windows), "block", details=meta))
-    return {"counts": {t: sum(c.type == t for c in cases) for t in CASE_TYPES}, "per_map": per_pair}
+        details = {**meta, "by_role": role_counts(cases), "validation": list(roles.notes)}
+        write_generation_report(tmp, GenerationReport(dict(windows), "block", details=details))
+    return {"counts": {t: sum(c.type == t for c in cases) for t in CASE_TYPES}, "per_map": per_pair,
+            "by_role": role_counts(cases), "validation": list(roles.notes)}

@@ -33,6 +33,15 @@ def dataset_table(splits: Sequence[tuple[str, str, Sequence[Case]]]) -> str:
     return _md(["split", "environment", "setting"] + list(CASE_TYPES) + ["cases", "loop/kidnapped", "val"], rows)
 
 
+def roles_table(splits: Sequence[tuple[str, Sequence[Case]]]) -> str:
+    """Validation and test cases per type of each split: operating points are chosen on the first."""
+    from topobench_sim.ambiguity.roles import role_counts
+
+    rows = [[name, role] + [str(by_type[t]) for t in CASE_TYPES]
+            for name, cases in splits for role, by_type in role_counts(cases).items()]
+    return _md(["split", "role"] + list(CASE_TYPES), rows)
+
+
 def _quantiles(values: list[float]) -> str:
     if not values:
         return "—"
@@ -121,9 +130,11 @@ def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progre
 
     splits = [(Path(p), read_split(p)) for p in split_dirs]
     table = dataset_table([(s.params.name, s.recipe.get("setting", "indoor"), s.cases) for _, s in splits])
-    text = f"## Cases\n\n{table}\n\n## Measured ambiguity\n\n{ratio_table([c for _, s in splits for c in s.cases])}\n"
-    for path, s in splits:
-        rep = read_generation_report(path)
+    reports = [(s, read_generation_report(path)) for path, s in splits]
+    notes = "".join(f"\n{s.params.name}: {n}\n" for s, rep in reports if rep for n in rep.details.get("validation", []))
+    text = (f"## Cases\n\n{table}\n\n## Roles\n\n{roles_table([(s.params.name, s.cases) for _, s in splits])}\n{notes}"
+            f"\n## Measured ambiguity\n\n{ratio_table([c for _, s in splits for c in s.cases])}\n")
+    for s, rep in reports:
         if rep is not None:
             text += f"\n## Windows of {s.params.name}\n\n{windows_table(rep.to_json())}\n"
     if agreement is not None:
