@@ -4,7 +4,7 @@ parsers from `common`), `add_arguments(parser)`, and `run(args) -> int`, which c
 function and prints."""
 
 from topobench_sim.commands import (embed, evaluate, generate, imports, inspect, mine, report, score, sheet, stats,
-                                    verify)
+                                    transfer, verify)
 from topobench_sim.commands.recipes import copy as recipes_copy
 from topobench_sim.commands.recipes import list as recipes_list
 from topobench_sim.commands.vpr import agreement, export, whiten
@@ -12,6 +12,6 @@ from topobench_sim.commands.vpr import list as vpr_list
 from topobench_sim.commands.world import build, preview, render
 from topobench_sim.commands import recipes, vpr, world
 
-TOP = (score, embed, sheet, generate, verify, imports, mine, stats, evaluate, inspect, report)
+TOP = (score, embed, sheet, generate, verify, imports, mine, stats, evaluate, inspect, report, transfer)
 GROUPS = {"recipes": (recipes.HELP, (recipes_list, recipes_copy)), "vpr": (vpr.HELP, (vpr_list, whiten, export, agreement)),
           "world": (world.HELP, (build, render, preview))}

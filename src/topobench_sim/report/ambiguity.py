@@ -11,24 +11,17 @@ import numpy as np
 
 from topobench_sim.records import Case
 from topobench_sim.report.plots import _pyplot, save_figure
+from topobench_sim.scoring.bins import binned_counts, default_edges
 from topobench_sim.scoring.rates import jeffreys_interval
 from topobench_sim.scoring.success import success_matrix
 
-R_EDGES = (0.0, 0.5, 0.7, 0.9, 1.0, 1.25, np.inf)   # revisits by r (A+P from α = 0.9)
-S_EDGES = (0.35, 0.5, 0.65, 0.8, 1.0 + 1e-9)        # A.O. by S⁻ (from τ_a = 0.35)
-
 
 def binned_accuracy(values: np.ndarray, success: np.ndarray, edges: Sequence[float]) -> list[tuple]:
-    """(low, high, k, n, rate, (ci low, ci high)) for every bin [low, high) holding cases."""
-    out = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        inside = (values >= lo) & (values < hi)
-        n = int(inside.sum())
-        if n:
-            k = int(success[inside].sum())
-            ci = jeffreys_interval(k, n)
-            out.append((lo, hi, k, n, k / n, (float(ci[0]), float(ci[1]))))
-    return out
+    """(low, high, k, n, rate, (ci low, ci high)) for every bin holding cases (scoring/bins.py)."""
+    k, n = binned_counts(values, success, edges)
+    lo, hi = jeffreys_interval(k, n)
+    return [(edges[i], edges[i + 1], int(k[i]), int(n[i]), k[i] / n[i], (float(lo[i]), float(hi[i])))
+            for i in range(len(n)) if n[i]]
 
 
 def _series(cases: Sequence[Case], ok: np.ndarray):
@@ -37,7 +30,8 @@ def _series(cases: Sequence[Case], ok: np.ndarray):
     ao = test & np.array([not c.is_revisit for c in cases])
     r = np.array([c.ratio if c.ratio is not None else np.nan for c in cases], float)
     s = np.array([c.s_minus if c.s_minus is not None else np.nan for c in cases], float)
-    return binned_accuracy(r[rev], ok[rev], R_EDGES), binned_accuracy(s[ao], ok[ao], S_EDGES)
+    edges = default_edges()
+    return binned_accuracy(r[rev], ok[rev], edges.r), binned_accuracy(s[ao], ok[ao], edges.s)
 
 
 def accuracy_vs_ambiguity(splits: dict[str, tuple[Sequence[Case], float]], decisions: dict[str, dict[str, int]],

@@ -119,6 +119,15 @@ def model_rows() -> list[tuple[str, str, str, str, str]]:
     return rows
 
 
+def name_of(base_id: str) -> str:
+    """The registered name of the model whose id is `base_id` (ids are the name and a weights digest)."""
+    names = sorted((n for n in available() if base_id == n or base_id.startswith(n + "-")), key=len, reverse=True)
+    for name in names:
+        if get_model(name).id == base_id:
+            return name
+    raise InputError(base_id, "no installed VPR model has this id", "install the model the split was typed with")
+
+
 def get_model(name: str) -> VPRModel:
     """A model by name, by the path of an `.onnx` file with its sidecar JSON beside it, or `npy:FOLDER`
     for descriptors computed elsewhere (one .npy per traversal)."""

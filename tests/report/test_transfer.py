@@ -1,0 +1,127 @@
+"""`topobench transfer` on two runs made from hand-written predictions: every k/n, interval and
+verdict it prints was worked out by hand (intervals: quantiles of Beta(k + ½, n − k + ½), checked
+with scipy), and bad input is one line and exit 2."""
+
+import json
+import shutil
+
+import pytest
+from scipy.stats import beta
+
+from tests.conftest import EXAMPLE_SPLIT, topobench
+from topobench_sim.io.split import read_split, write_split_files
+from topobench_sim.records import Split
+
+TAUS = (0.2, 0.8)
+
+
+def _write_predictions(path, split, answer):
+    """One row per case and τ; `answer(case, tau)` is True (success) or False (failure)."""
+    rows = ["case_id,tau,prediction"]
+    for c in split.cases:
+        for tau in TAUS:
+            ok = answer(c, tau)
+            pred = (c.gt[-1][0] if ok else -1) if c.is_revisit else (-1 if ok else 0)
+            rows.append(f"{c.id},{tau},{pred}")
+    path.write_text("\n".join(rows) + "\n")
+
+
+def _a(c, tau):
+    """Run A: validation makes τ = 0.8 both operating points (A.O. validation fails at 0.2); on the test
+    cases, at either τ: A+P 0/6, P.O. at r < 0.5 5/6, P.O. at 0.5 ≤ r < 0.7 2/2, A.O. 6/6."""
+    if c.role == "val":
+        return c.type != "A.O." or tau == 0.8
+    if c.type == "A+P":
+        return False
+    return c.id != "revisit-33-kidnapped"
+
+
+def _b(c, tau):
+    """Run B (the split without revisit-26): validation makes τ = 0.2 its operating points (its A+P
+    validation fails at 0.8). Test cases at 0.8: A+P 6/6, P.O. r < 0.5 4/4, 0.5 ≤ r < 0.7 0/2, A.O. 6/6;
+    at 0.2: A+P 3/6, P.O. 2/4 and 0/2, A.O. 0/6."""
+    if c.role == "val":
+        return c.type != "A+P" or tau == 0.2
+    if c.type == "A.O.":
+        return tau == 0.8
+    if c.type == "P.O." and c.ratio >= 0.5:
+        return False
+    if tau == 0.8:
+        return True
+    return c.id in ("revisit-14-loop", "revisit-14-kidnapped", "revisit-17-loop", "revisit-23-loop", "revisit-23-kidnapped")
+
+
+def _cell(k, n):
+    lo = 0.0 if k == 0 else beta.ppf(0.025, k + 0.5, n - k + 0.5)
+    hi = 1.0 if k == n else beta.ppf(0.975, k + 0.5, n - k + 0.5)
+    return f"{k}/{n} [{lo:.3f}, {hi:.3f}]"
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("transfer")
+    full = read_split(EXAMPLE_SPLIT)
+    shutil.copytree(EXAMPLE_SPLIT, tmp / "split-b")
+    sub = Split(full.params, tuple(c for c in full.cases if not c.id.startswith("revisit-26")), full.recipe)
+    write_split_files(sub, tmp / "split-b")
+    for name, split_dir, split, answer in (("a", EXAMPLE_SPLIT, full, _a), ("b", tmp / "split-b", sub, _b)):
+        _write_predictions(tmp / "hand.csv", split, answer)
+        r = topobench("evaluate", split_dir, "--predictions", tmp / "hand.csv", "--model", "reference",
+                      "--out", tmp / f"run-{name}", "--quiet")
+        assert r.returncode == 0, r.stderr
+    return tmp
+
+
+def test_transfer_prints_the_hand_worked_bins(runs):
+    r = topobench("transfer", runs / "run-a", runs / "run-b", "--out", runs / "transfer")
+    assert r.returncode == 0, r.stderr
+    # Both operating points fall on τ = 0.8 in A and 0.2 in B, so both tables hold the same rows.
+    rows = [f"| hand | r | [0, 0.5) | {_cell(5, 6)} | {_cell(4, 4)} | too few | {_cell(2, 4)} | too few |",
+            f"| hand | r | [0.5, 0.7) | {_cell(2, 2)} | {_cell(0, 2)} | too few | {_cell(0, 2)} | too few |",
+            f"| hand | r | [0.9, 1) | {_cell(0, 6)} | {_cell(6, 6)} | differ | {_cell(3, 6)} | agree |",
+            f"| hand | S⁻ | [0.8, 1] | {_cell(6, 6)} | {_cell(6, 6)} | agree | {_cell(0, 6)} | differ |"]
+    assert rows[2] == "| hand | r | [0.9, 1) | 0/6 [0.000, 0.330] | 6/6 [0.670, 1.000] | differ | 3/6 [0.167, 0.833] | agree |"
+    for point in ("## BLA_max", "## L_A.O.@90"):
+        table = r.stdout.split(point + "\n")[1].strip().split("\n\n")[0]
+        assert table.splitlines()[2:] == rows, table
+    doc = json.loads((runs / "transfer" / "transfer.json").read_text())
+    for mode in ("own", "a_on_b"):
+        for point in ("bla_max", "ao@0.90"):
+            assert doc["summary"][mode][point]["agreement"] == {"agree": 1, "differ": 1, "too few": 2, "share": 0.5}
+            # One mapper: no ordering to compare.
+            assert doc["summary"][mode][point]["kendall"]["BLA"]["tau"] is None
+    own = next(c for c in doc["comparisons"] if c["mode"] == "own" and c["point"] == "bla_max")
+    assert (own["tau_a"], own["tau_b"]) == (0.8, 0.2)
+    assert own["b"]["types"]["A+P"] == {"k": 3, "n": 6, "rate": 0.5, "ci": pytest.approx([0.167, 0.833], abs=5e-4)}
+    assert "| share agreeing |" in r.stdout and "| 50% |" in r.stdout
+    assert (runs / "transfer" / "transfer.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_bad_input_is_one_line_and_exit_2(runs, tmp_path):
+    def refused(*args):
+        r = topobench("transfer", *args)
+        assert r.returncode == 2 and r.stderr.startswith("topobench: error: ") and len(r.stderr.splitlines()) == 1, r
+        return r.stderr
+
+    # No mapper in common: a run of another mapper on the same split.
+    r = topobench("evaluate", EXAMPLE_SPLIT, "--mappers", "gm", "--model", "reference", "--out", tmp_path / "gm", "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert "no mapper in common" in refused(runs / "run-a", tmp_path / "gm")
+    # Bins that hold nothing: edges that no test case falls in.
+    assert "no ambiguity bin holds test cases of both" in refused(runs / "run-a", runs / "run-b", "--r-edges", "5,6",
+                                                                    "--s-edges", "0.1,0.2")
+    assert "ascending" in refused(runs / "run-a", runs / "run-b", "--r-edges", "1,0.5")
+    # Splits typed with different models.
+    other = tmp_path / "split-other"
+    shutil.copytree(EXAMPLE_SPLIT, other)
+    doc = json.loads((other / "split.json").read_text())
+    doc["model"] = "another-model+pw64-0123abcd"
+    (other / "split.json").write_text(json.dumps(doc))
+    results = json.loads((runs / "run-b" / "results.json").read_text())
+    results["params"]["splits"] = [str(other)]
+    shutil.copytree(runs / "run-b", tmp_path / "run-other")
+    (tmp_path / "run-other" / "results.json").write_text(json.dumps(results))
+    line = refused(runs / "run-a", tmp_path / "run-other")
+    assert "typed with another-model+pw" in line and "--retype" in line
+    assert not (tmp_path / "out").exists()
+    assert refused(runs / "run-a", runs / "run-b", "--out", runs / "transfer")  # exists, no --force

@@ -1,0 +1,80 @@
+"""Transfer between two runs, the pure part: ambiguity bins, verdicts per bin, agreement share and
+Kendall's τ-b — on hand-worked numbers, and τ against scipy's independent implementation."""
+
+import numpy as np
+import pytest
+from scipy.stats import beta, kendalltau
+
+from topobench_sim.records import CASE_TYPES, MeasureParams
+from topobench_sim.scoring.bins import Edges, bin_index, binned_counts, default_edges
+from topobench_sim.scoring.rates import Rate
+from topobench_sim.scoring.transfer import (AGREE, DIFFER, TOO_FEW, Scored, agreement, compare_bins, kendall_tau_b,
+                                            verdict)
+
+
+def test_default_edges_come_from_alpha_and_tau_a():
+    e = default_edges()
+    assert e.r == (0.0, 0.5, 0.7, 0.9, 1.0, 1.25, np.inf) and e.s == (0.35, 0.5, 0.65, 0.8, 1.0)
+    other = default_edges(MeasureParams(alpha=0.8, tau_a=0.55))
+    assert other.r == (0.0, 0.5, 0.7, 0.8, 1.0, 1.25, np.inf) and other.s == (0.55, 0.65, 0.8, 1.0)
+    with pytest.raises(ValueError):
+        Edges((0.0, 0.5, 0.5), (0.35, 1.0))
+
+
+def test_bins_are_half_open_but_the_last_is_closed():
+    e = default_edges()
+    r = np.array([0.0, 0.49, 0.5, 0.9, 0.99, 1.0, 1.3, 7.0, np.nan, -0.1])
+    assert bin_index(r, e.r).tolist() == [0, 0, 1, 3, 3, 4, 5, 5, -1, -1]
+    s = np.array([0.34, 0.35, 0.8, 1.0, 1.01])
+    assert bin_index(s, e.s).tolist() == [-1, 0, 3, 3, -1]
+    k, n = binned_counts(s, np.array([True, True, False, True, True]), e.s)
+    assert n.tolist() == [1, 0, 0, 2] and k.tolist() == [1, 0, 0, 1]
+
+
+def test_verdicts_compare_jeffreys_intervals():
+    # 9/10: Beta(9.5, 1.5) quantiles [0.619, 0.989]; 2/10: Beta(2.5, 8.5) [0.044, 0.503]: apart.
+    assert verdict(Rate(9, 10), Rate(2, 10)) == DIFFER
+    assert beta.ppf(0.025, 9.5, 1.5) > beta.ppf(0.975, 2.5, 8.5)
+    # 6/10 [0.304, 0.847] and 4/10 [0.153, 0.696] overlap.
+    assert verdict(Rate(6, 10), Rate(4, 10)) == AGREE
+    # Fewer than five cases in either run: not judged, however far apart.
+    assert verdict(Rate(4, 4), Rate(0, 10)) == TOO_FEW and verdict(Rate(0, 10), Rate(0, 0)) == TOO_FEW
+
+
+def test_bins_side_by_side_with_their_verdicts():
+    t = {name: CASE_TYPES.index(name) for name in CASE_TYPES}
+    # A: five P.O. cases at r = 0.3 (all succeed), five A.O. at S⁻ = 0.6 (one succeeds).
+    a = Scored(np.array([t["P.O."]] * 5 + [t["A.O."]] * 5), np.array([0.3] * 5 + [0.6] * 5),
+               np.array([True] * 5 + [True] + [False] * 4))
+    # B: six P.O. at r = 0.4 (none succeeds), two A+P at r = 0.95.
+    b = Scored(np.array([t["P.O."]] * 6 + [t["A+P"]] * 2), np.array([0.4] * 6 + [0.95] * 2),
+               np.array([False] * 6 + [True, False]))
+    rows = compare_bins(a, b, default_edges())
+    got = [(r.measure, r.label, (r.a.k, r.a.n), (r.b.k, r.b.n), r.verdict) for r in rows]
+    assert got == [("r", "[0, 0.5)", (5, 5), (0, 6), DIFFER), ("r", "[0.9, 1)", (0, 0), (1, 2), TOO_FEW),
+                   ("S⁻", "[0.5, 0.65)", (1, 5), (0, 0), TOO_FEW)]
+    assert agreement(list(rows)) == {AGREE: 0, DIFFER: 1, TOO_FEW: 2, "share": 0.0}
+    assert agreement([]) == {AGREE: 0, DIFFER: 0, TOO_FEW: 0, "share": None}
+    assert a.figures().rates["A.O."].k == 1 and b.figures().bla is None  # B has no A.O. case
+
+
+def test_kendall_tau_b_by_hand():
+    # Pairs of (1,2,3) against (1,3,2): (1,2) and (1,3) concordant, (2,3) discordant: (2 − 1)/3.
+    assert kendall_tau_b([1, 2, 3], [1, 3, 2]) == pytest.approx(1 / 3)
+    assert kendall_tau_b([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
+    # A tie in x: 3 pairs, 1 tied in x; concordant 2, discordant 0: 2 / √(2 · 3).
+    assert kendall_tau_b([1, 1, 2], [1, 2, 3]) == pytest.approx(2 / np.sqrt(6))
+    assert kendall_tau_b([1], [2]) is None and kendall_tau_b([1, 1], [1, 2]) is None
+
+
+def test_kendall_tau_b_matches_scipy_with_ties():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        n = int(rng.integers(2, 9))
+        x, y = rng.integers(0, 4, n).astype(float), rng.integers(0, 4, n).astype(float)
+        ours = kendall_tau_b(x, y)
+        theirs = kendalltau(x, y, variant="b").statistic
+        if ours is None:
+            assert np.isnan(theirs)
+        else:
+            assert ours == pytest.approx(theirs, abs=1e-12)
