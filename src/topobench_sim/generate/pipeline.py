@@ -18,13 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, band_fill, stratum_of, unfilled_bands
 from topobench_sim.ambiguity.mining import Candidate, Track, WindowPlan, measure_windows
-from topobench_sim.ambiguity.roles import environment_roles, uses_environment_roles
+from topobench_sim.ambiguity.roles import environment_roles, role_counts, uses_environment_roles
 from topobench_sim.ambiguity.window import Poses
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.extras import require
-from topobench_sim.generate.recipe import GeneratorRecipe, load_generator
+from topobench_sim.generate.recipe import GeneratorRecipe, load_generator, matched_recipe
 from topobench_sim.generate.units import RenderUnit, environment, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
@@ -63,6 +64,11 @@ class Pool:
         """Chosen cases of a type (and role)."""
         return sum(1 for c in self.chosen if c.cand.type == ctype and (role is None or c.role == role))
 
+    def in_stratum(self, strata, ctype: str, value: float | None) -> int:
+        """Chosen cases of a type in the stratum that holds `value` (--match)."""
+        k = stratum_of(strata, ctype, value)
+        return sum(1 for c in self.chosen if c.cand.type == ctype and stratum_of(strata, ctype, _value(c.cand)) == k)
+
 
 def quotas(recipe: GeneratorRecipe) -> dict[tuple[str, str], int]:
     """Cases wanted per (type, role): round(val_share · n) validation cases of each type (at least one
@@ -76,12 +82,17 @@ def quotas(recipe: GeneratorRecipe) -> dict[tuple[str, str], int]:
     return out
 
 
+def _value(c: Candidate) -> float | None:
+    """A typed window's defining measure: S⁻ for A.O., r otherwise."""
+    return c.verdict.measure.s_minus if c.type == "A.O." else c.verdict.measure.ratio
+
+
 def in_band(c: Candidate, bands: dict[str, tuple[float, float]]) -> bool:
     """Whether a typed window's defining measure (S⁻ for A.O., r otherwise) lies in its type's band."""
     t = c.type
     if t is None:
         return False
-    value = c.verdict.measure.s_minus if t == "A.O." else c.verdict.measure.ratio
+    value = _value(c)
     if value is None:  # no distractor outside the halo, or S⁺ ≤ 0: the window cannot be placed in a band
         return False
     lo, hi = bands[t]
@@ -123,6 +134,8 @@ def _select(pool: Pool, found: list[Chosen], recipe: GeneratorRecipe, want: dict
             c = ch.cand
             if any(k[0] == c.test and k[1] == c.variant and abs(k[2] - c.end) < gap for k in taken):
                 continue
+            if recipe.strata and not recipe.band_open(c.type, _value(c), pool.in_stratum(recipe.strata, c.type, _value(c))):
+                continue  # its band (--match) is full
             for role in ((ch.role,) if ch.role is not None else ROLES):
                 other = ROLES[1 - ROLES.index(role)]
                 if pool.count(c.type, role) >= want[(c.type, role)] or _near(ch, placed.get((ch.env, other), []), halo):
@@ -236,13 +249,18 @@ def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Execu
 
 
 def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), force: bool = False,
-             progress: bool = True) -> dict:
-    """Generate the split a recipe describes into `out`; returns the achieved-vs-target report."""
+             progress: bool = True, match: Path | None = None, match_bands: int = DEFAULT_BANDS) -> dict:
+    """Generate the split a recipe describes into `out` — calibrated to the reference split `match`
+    when given (generate/recipe.py, `matched_recipe`) — and return the achieved-vs-target report."""
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.split_models import whitened_model, whitening_path
 
     require("sim", "topobench generate")
     recipe = load_generator(recipe_path)
+    base = get_model(recipe.model)
+    if match is not None:
+        recipe = matched_recipe(recipe, Path(match), match_bands)
+        _check_reference_model(recipe, base.id, Path(match))
     out = Path(out)
     _prepare_out(out, recipe, force)
     scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
@@ -252,7 +270,6 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
 
     # 1. Whitening, fitted on training worlds (other seeds of the same scenes), never on evaluated traversals.
     train_dirs = _render_training(recipe, scenes, out, executor, progress)
-    base = get_model(recipe.model)
     model = whitened_model(base, train_dirs, recipe.whitening_dim, whitening_path(out, base.id), progress)
 
     # 2. Rounds of world variants until every (type, role) count is filled.
@@ -281,6 +298,18 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     if recipe.mapping_model != recipe.model:
         _embed_mapping_model(recipe, train_dirs, out, progress)
     return _write(recipe, out, pool, model.id)
+
+
+def _check_reference_model(recipe: GeneratorRecipe, base_id: str, reference: Path) -> None:
+    """A split calibrated to a reference must be typed by the reference's model family (the base model and
+    its kind of whitening, PCA here; each split fits its own on traversals it does not evaluate)."""
+    from topobench_sim.vpr.whitening import model_family
+
+    ours, theirs = f"{base_id}+pw", model_family(recipe.matched_to["model"])
+    if ours != theirs:
+        raise InputError(reference, f"typed with {theirs}, the recipe types with {ours}",
+                         "mine the reference with the recipe's model (topobench mine --model), or set the recipe's "
+                         "model to the reference's")
 
 
 def _embed_mapping_model(recipe: GeneratorRecipe, train_dirs: list[Path], out: Path, progress: bool) -> None:
@@ -326,16 +355,23 @@ def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dic
         windows=dict(pool.windows), kinds=dict(pool.kinds),
         role_unit="environment" if uses_environment_roles(recipe.worlds, recipe.val_share) else "block",
         details={"target": recipe.cases, "achieved": {t: sum(c.type == t for c in cases) for t in CASE_TYPES},
-                 "by_role": {r: {t: sum(c.type == t and c.role == r for c in cases) for t in CASE_TYPES} for r in ROLES},
+                 "by_role": role_counts(cases),
                  "by_variant": {v: sum(c.variant == v for c in cases) for v in recipe.variants},
                  "bands": {k: [lo, hi if np.isfinite(hi) else None] for k, (lo, hi) in recipe.bands.items()},
                  "rounds": pool.rounds})
+    if recipe.strata:
+        fill = band_fill(recipe.strata, cases)
+        report.details["match"] = {**recipe.matched_to, "strata": fill, "unfilled": unfilled_bands(fill)}
     gen = out / "generation"
     write_generation_report(out, report)
     from topobench_sim.report.stats import generation_markdown, ratio_histograms
 
     write_text_atomic(gen / "report.md", generation_markdown(recipe.name, report.to_json(), cases))
     ratio_histograms({recipe.name: cases}, gen / "ratios.png")
+    if recipe.strata:
+        from topobench_sim.report.stats import match_histograms
+
+        match_histograms(report.details["match"]["strata"], gen / "match.png")
     # The split files last: their presence marks a finished generation.
     recipe_json = recipe.to_json()
     recipe_json["setting"] = "indoor"

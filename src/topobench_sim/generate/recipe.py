@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
+from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, Stratum, defining_value, match_strata, stratum_of
 from topobench_sim.errors import InputError
 from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.split import measure_params
@@ -61,6 +62,8 @@ class GeneratorRecipe:
     worlds: int = 1
     seed: int = 0
     scene_names: tuple[str, ...] = ()  # the scenes as the recipe writes them (paths relative to it)
+    strata: tuple[Stratum, ...] = ()   # --match: bands with their own counts, inside `bands`
+    matched_to: dict = field(default_factory=dict)  # --match: the reference split it was calibrated to
 
     def digest(self) -> str:
         """sha256 of the resolved recipe: a resumed generation must be the same recipe."""
@@ -77,7 +80,19 @@ class GeneratorRecipe:
         d["test_conditions"] = [asdict(c) for c in self.test_conditions]
         d["map_condition"] = asdict(self.map_condition)
         d["variants"] = list(self.variants)
+        for key in ("strata", "matched_to"):  # only a matched recipe has them: other splits keep their bytes
+            if not d[key]:
+                del d[key]
         return d
+
+    def band_open(self, ctype: str, value: float | None, kept: int) -> bool:
+        """Whether a case of this type and measured value may join `kept` others of its stratum (always,
+        for a type without strata)."""
+        mine = [s for s in self.strata if s.type == ctype]
+        if not mine:
+            return True
+        k = stratum_of(self.strata, ctype, value)
+        return k is not None and kept < self.strata[k].count
 
 
 _MEASURE_KEYS = frozenset(f.name for f in fields(MeasureParams))
@@ -161,3 +176,27 @@ def load_generator(path: Path | str) -> GeneratorRecipe:
         model=f.str("model", DEFAULT_MODEL), mapping_model=f.str("mapping_model", DEFAULT_MAPPING_MODEL),
         whitening_dim=f.int("whitening_dim", 64, minimum=2),
         max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1), seed=f.int("seed", 0))
+
+
+def matched_recipe(recipe: GeneratorRecipe, reference: Path, bands: int = DEFAULT_BANDS) -> GeneratorRecipe:
+    """The recipe calibrated to a reference split (`generate --match`): per type the reference has,
+    quantile bands of its r or S⁻ with counts in its proportions, scaled to the recipe's total; the
+    other types keep the recipe's counts and bands. The reference must be measured with the recipe's
+    constants (its typing model is checked against the split's by `generate`)."""
+    from topobench_sim.io.split import read_split
+
+    ref = read_split(reference)
+    if ref.params.measure != recipe.measure:
+        raise InputError(reference, f"measured with {ref.params.measure}, the recipe with {recipe.measure}",
+                         "mine the reference with the recipe's constants (L, t2, ...) or set them in the recipe")
+    if bands < 1:
+        raise InputError("--match-bands", f"must be at least 1, got {bands}")
+    strata = match_strata(ref.cases, recipe.cases, bands)
+    counts = {t: (sum(s.count for s in strata if s.type == t) if any(s.type == t for s in strata) else recipe.cases[t])
+              for t in CASE_TYPES}
+    hull = {t: (min(s.low for s in strata if s.type == t), max(s.high for s in strata if s.type == t))
+            for t in CASE_TYPES if any(s.type == t for s in strata)}
+    digest = hashlib.sha256((Path(reference) / "cases.jsonl").read_bytes()).hexdigest()
+    source = {"split": ref.params.name, "model": ref.params.model, "cases_sha256": digest, "bands": bands,
+              "cases": {t: sum(c.type == t and defining_value(c) is not None for c in ref.cases) for t in CASE_TYPES}}
+    return replace(recipe, cases=counts, bands={**recipe.bands, **hull}, strata=strata, matched_to=source)

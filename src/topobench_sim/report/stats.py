@@ -105,7 +105,39 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
             + ", ".join(f"{k} {v}" for k, v in report["by_variant"].items())
             + ".\n\n## Windows judged (every round)\n\n" + windows_table(report) + "\n\n## Rounds\n\n"
             + _md(["round", "twins", "worlds", "test conditions", "windows", "eligible", "kept"], rounds)
-            + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n")
+            + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
+            + (match_markdown(report["match"]) if "match" in report else ""))
+
+
+def match_markdown(match: dict) -> str:
+    """The bands of a split calibrated to a reference (`generate --match`): requested against achieved
+    cases per band, and every band that could not be filled."""
+    rows = [[b["type"], f"[{b['low']:.3f}, {b['high']:.3f}{']' if b['closed'] else ')'}", str(b["requested"]),
+             str(b["achieved"])] for b in match["strata"]]
+    unfilled = "".join(f"- {line}\n" for line in match["unfilled"]) or "Every band is filled.\n"
+    return (f"\n## Calibrated to {match['split']}\n\n{match['bands']} quantile bands per type of the reference's "
+            f"r (revisits) or S⁻ (A.O.), counts in its proportions (reference cases: "
+            + ", ".join(f"{t} {n}" for t, n in match["cases"].items()) + "); a type it lacks keeps the recipe's "
+            "count and band.\n\n" + _md(["type", "band", "requested", "achieved"], rows) + "\n\n" + unfilled
+            + "\n![requested against achieved](match.png)\n")
+
+
+def match_histograms(strata: Sequence[dict], path: Path, formats=("png",)) -> list[Path]:
+    """Requested against achieved cases per band of each calibrated type, as bars."""
+    plt = _pyplot()
+    types = [t for t in CASE_TYPES if any(b["type"] == t for b in strata)]
+    fig, axes = plt.subplots(1, len(types), figsize=(3.8 * len(types), 3.0), squeeze=False)
+    for ax, t in zip(axes[0], types):
+        bands = [b for b in strata if b["type"] == t]
+        x = np.arange(len(bands))
+        ax.bar(x - 0.2, [b["requested"] for b in bands], 0.4, label="requested", color="0.6")
+        ax.bar(x + 0.2, [b["achieved"] for b in bands], 0.4, label="achieved", color="C0")
+        ax.set_xticks(x, [f"{b['low']:.2f}–{b['high']:.2f}" for b in bands], fontsize=7, rotation=30)
+        ax.set_title(f"{t} by {'S⁻' if t == 'A.O.' else 'r'}", fontsize=9)
+        ax.set_ylabel("cases")
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    return save_figure(fig, path, formats)
 
 
 def agreement_markdown(confusion: np.ndarray, typing_model: str, other_model: str) -> str:
