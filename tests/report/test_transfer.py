@@ -125,3 +125,24 @@ def test_bad_input_is_one_line_and_exit_2(runs, tmp_path):
     assert "typed with another-model+pw" in line and "--retype" in line
     assert not (tmp_path / "out").exists()
     assert refused(runs / "run-a", runs / "run-b", "--out", runs / "transfer")  # exists, no --force
+
+
+def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(runs):
+    from topobench_sim.report.browser import check_page
+
+    r = topobench("report", runs / "run-a", runs / "run-b", "--out", runs / "report")
+    assert r.returncode == 0, r.stderr
+    page = (runs / "report" / "index.html").read_text()
+    assert "<h2>Transfer: run-a → run-b</h2>" in page and "share agreeing" in page
+    assert json.loads((runs / "report" / "transfer.json").read_text())["summary"]["own"]["bla_max"]["agreement"]["share"] == 0.5
+    # Headless Chromium: no console error or failed request, every image decodes, every link resolves.
+    check = check_page(runs / "report" / "index.html", runs / "page.png", 1280, 900)
+    assert check.problems == (), check.problems
+    assert check.images >= 4 and check.links >= 4 and check.size == (1280, 900)
+    # The same check catches what breaks a page.
+    broken = runs / "report" / "broken.html"
+    broken.write_text(page.replace("</body>", '<img src="gone.png"><a href="missing.md">x</a>'
+                                              '<script>console.error("boom")</script></body>'))
+    problems = " | ".join(check_page(broken, runs / "broken.png").problems)
+    for what in ("console error: boom", "gone.png did not decode", "missing.md", "failed request"):
+        assert what in problems, problems

@@ -3,7 +3,6 @@ with both and a strip of the worst failures (test image, what the mapper chose, 
 
 from __future__ import annotations
 
-import base64
 import html
 from pathlib import Path
 from typing import Sequence
@@ -12,6 +11,7 @@ import cv2
 import numpy as np
 
 from topobench_sim.io.results import load_predictions, read_results
+from topobench_sim.report.page import inline_png, markdown_html
 from topobench_sim.scoring.success import prediction_success
 
 
@@ -94,24 +94,20 @@ def failure_strip(fails: list[dict], path: Path) -> Path | None:
     return Path(path)
 
 
-def html_page(title: str, table_md: str, curves: Path, strips: list[tuple[str, Path]], ambiguity: Path | None = None) -> str:
-    """A self-contained HTML page: the table, the curves and the failure strips (images inlined)."""
-    def img(p: Path) -> str:
-        return f'<img src="data:image/png;base64,{base64.b64encode(Path(p).read_bytes()).decode()}">'
-
-    lines = [ln for ln in table_md.splitlines() if ln.startswith("|")]
-    rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines if not set(ln) <= set("|-")]
-    table = "<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in rows[0]) + "</tr>" + "".join(
-        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows[1:]) + "</table>"
-    notes = "".join(f"<p>{html.escape(ln)}</p>" for ln in table_md.splitlines() if ln and not ln.startswith("|"))
-    fails = "".join(f"<h3>{html.escape(name)}</h3>{img(p)}" for name, p in strips)
+def html_page(title: str, table_md: str, curves: Path, strips: list[tuple[str, Path]], ambiguity: Path | None = None,
+              sections: str = "", files: tuple[str, ...] = ()) -> str:
+    """A self-contained HTML page: the table, the curves and the failure strips (images inlined), any
+    further sections (HTML), and links to the files written beside it."""
+    fails = "".join(f"<h3>{html.escape(name)}</h3>{inline_png(p)}" for name, p in strips)
+    links = " · ".join(f'<a href="{html.escape(f)}">{html.escape(f)}</a>' for f in files)
     return f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title><style>
 body{{font-family:sans-serif;margin:24px;color:#222}} table{{border-collapse:collapse;font-size:13px}}
 td,th{{border:1px solid #ccc;padding:3px 7px;text-align:right}} th{{background:#f0f0f0}} td:first-child{{text-align:left}}
 img{{max-width:100%}} h3{{margin-bottom:4px}}</style></head><body>
-<h1>{html.escape(title)}</h1><h2>Table II</h2>{table}{notes}<h2>Curves</h2>{img(curves)}
-{"<h2>Accuracy against measured ambiguity</h2>" + img(ambiguity) if ambiguity else ""}
-<h2>Worst failures at BLA_max</h2>{fails}</body></html>
+<h1>{html.escape(title)}</h1>{f"<p>Files: {links}</p>" if links else ""}<h2>Table II</h2>{markdown_html(table_md)}
+<h2>Curves</h2>{inline_png(curves)}
+{"<h2>Accuracy against measured ambiguity</h2>" + inline_png(ambiguity) if ambiguity else ""}
+{sections}<h2>Worst failures at BLA_max</h2>{fails}</body></html>
 """
 
 
@@ -133,14 +129,25 @@ def ambiguity_figure(runs: Sequence[Path], path: Path, formats=("png",)) -> list
     return accuracy_vs_ambiguity(splits, decisions, path, formats)
 
 
+def different_sources(runs: Sequence[Path]) -> bool:
+    """Two runs over different cases (their splits' cases.jsonl digests differ): a transfer to report."""
+    if len(runs) != 2:
+        return False
+    digests = [frozenset(v for k, v in read_results(r).provenance.get("inputs", {}).items() if k.endswith("cases.jsonl"))
+               for r in runs]
+    return digests[0] != digests[1]
+
+
 def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim report", worst: int = 4,
                  force: bool = False, formats=("png",)) -> tuple[str, int]:
     """The report folder of one or more runs: table.md, table.tex, the curves, accuracy against
-    ambiguity, a failure strip per mapper and index.html with all of them; returns (the Markdown
+    ambiguity, a failure strip per mapper, for two runs of different sources the transfer from the
+    first to the second (report/transfer.py), and index.html with all of them; returns (the Markdown
     table, the number of strips)."""
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.report.curves import curves_png
     from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
+    from topobench_sim.report.transfer import transfer_section
 
     docs = merged_mappers(runs)
     table = table_ii_markdown(docs)
@@ -157,6 +164,8 @@ def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim r
                 strip = failure_strip(worst_failures(run, name, worst), tmp / f"failures-{label}.png")
                 if strip is not None:
                     strips.append((label, strip))
-        (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips, tmp / "ambiguity.png"),
-                                        encoding="utf-8")
+        sections = transfer_section(runs[0], runs[1], tmp, formats) if different_sources(runs) else ""
+        files = tuple(sorted(p.name for p in tmp.iterdir() if p.suffix in (".md", ".tex", ".json")))
+        (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips, tmp / "ambiguity.png",
+                                                  sections, files), encoding="utf-8")
     return table, len(strips)

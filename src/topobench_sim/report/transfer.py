@@ -265,11 +265,36 @@ def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) 
 def write_transfer(t: Transfer, out: Path, force: bool = False, formats: Sequence[str] = ("png",)) -> Path:
     """The transfer folder: transfer.json (schema version, edges, summary, every comparison, notes),
     transfer.md and the figure."""
-    from topobench_sim.io.atomic import dumps_json, staged_dir
+    from topobench_sim.io.atomic import staged_dir
 
     with staged_dir(out, force) as tmp:
-        (tmp / "transfer.json").write_text(dumps_json({"schema_version": TRANSFER_SCHEMA, **t.to_json()}),
-                                           encoding="utf-8")
-        (tmp / "transfer.md").write_text(transfer_markdown(t), encoding="utf-8")
-        transfer_figure(t, tmp / "transfer.png", formats)
+        _write_files(t, tmp, formats)
     return Path(out)
+
+
+def _write_files(t: Transfer, folder: Path, formats: Sequence[str]) -> None:
+    from topobench_sim.io.atomic import dumps_json
+
+    (folder / "transfer.json").write_text(dumps_json({"schema_version": TRANSFER_SCHEMA, **t.to_json()}),
+                                          encoding="utf-8")
+    (folder / "transfer.md").write_text(transfer_markdown(t), encoding="utf-8")
+    transfer_figure(t, folder / "transfer.png", formats)
+
+
+def transfer_section(run_a: Path, run_b: Path, folder: Path, formats: Sequence[str] = ("png",)) -> str:
+    """The report page's section "Transfer": the summary and figure of A → B, written beside the page
+    as transfer.md, transfer.json and transfer.png — or the one line saying why there is none."""
+    import html
+
+    from topobench_sim.report.page import inline_png, markdown_html
+
+    head = f"<h2>Transfer: {html.escape(Path(run_a).name)} → {html.escape(Path(run_b).name)}</h2>"
+    try:
+        t = transfer(run_a, run_b, progress=False)
+    except InputError as exc:
+        return head + f"<p>No transfer: {html.escape(str(exc))}. (topobench transfer has --retype and bin edges.)</p>"
+    _write_files(t, folder, formats)
+    notes = "".join(f"<li>{html.escape(n)}</li>" for n in t.notes)
+    return (head + "<p>Test cases in bins of measured ambiguity, each mapper at A's thresholds and (where B defines "
+            "them) at B's own; every bin in transfer.md.</p>" + markdown_html(summary_markdown(t))
+            + (f"<ul>{notes}</ul>" if notes else "") + inline_png(folder / "transfer.png"))
