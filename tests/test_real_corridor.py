@@ -1,13 +1,19 @@
 """The real-data path on a real pair: the Milford 2013 corridor (tests/data/corridor, MIT via VPR-Bench),
-written in the TUM RGB-D layout, imported, mined, evaluated with the shipped suite (all six baselines,
-FAB-MAP on its default codebook: the split has no training traversals), and re-checked."""
+written in the TUM RGB-D layout, imported, mined (validation cases of both its types), evaluated with the
+shipped suite (all six baselines, FAB-MAP on its default codebook: the split has no training
+traversals) and re-checked; then the sim-to-real flow in miniature: the tiny synthetic recipe
+generated with --match against the mined corridor, evaluated with the same suite, and `transfer` and
+`report` comparing the two — the report page opened in headless Chromium."""
 
+import json
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from scipy.stats import kendalltau
 
 from topobench_sim.check import check_split
 from topobench_sim.io.results import read_results
@@ -16,6 +22,8 @@ from topobench_sim.io.split import read_split
 TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 ROOT = Path(__file__).resolve().parents[1]
 CORRIDOR = ROOT / "tests" / "data" / "corridor"
+SUITE = str(ROOT / "eval" / "topobench.yaml")
+pytestmark = pytest.mark.slow
 
 
 def write_tum(src: Path, root: Path) -> None:
@@ -33,28 +41,121 @@ def write_tum(src: Path, root: Path) -> None:
 
 
 def run(*args):
-    return subprocess.run([TOPOBENCH, *args], capture_output=True, text=True, timeout=1500)
-
-
-@pytest.mark.slow
-def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(tmp_path):
-    for name in ("ref", "query"):
-        write_tum(CORRIDOR / name, tmp_path / "tum" / f"corridor-{name}")
-        r = run("import", "tum", str(tmp_path / "tum" / f"corridor-{name}"), "--out", str(tmp_path / f"corridor-{name}"))
-        assert r.returncode == 0, r.stderr
-    r = run("mine", str(tmp_path / "corridor-ref"), str(tmp_path / "corridor-query"), "--out", str(tmp_path / "split"),
-            "--quiet")
+    r = subprocess.run([TOPOBENCH, *map(str, args)], capture_output=True, text=True, timeout=1500)
     assert r.returncode == 0, r.stderr
-    split = read_split(tmp_path / "split")
-    assert not (tmp_path / "split" / "training").exists()
+    return r
+
+
+@pytest.fixture(scope="module")
+def corridor(tmp_path_factory) -> Path:
+    """The corridor pair imported, mined, and evaluated with the shipped suite: the folder holding
+    `split` and `run`, and what `mine` printed."""
+    tmp = tmp_path_factory.mktemp("corridor")
+    for name in ("ref", "query"):
+        write_tum(CORRIDOR / name, tmp / "tum" / f"corridor-{name}")
+        run("import", "tum", tmp / "tum" / f"corridor-{name}", "--out", tmp / f"corridor-{name}")
+    mined = run("mine", tmp / "corridor-ref", tmp / "corridor-query", "--out", tmp / "split", "--quiet")
+    (tmp / "mine.txt").write_text(mined.stdout)
+    run("evaluate", tmp / "split", "--suite", SUITE, "--out", tmp / "run", "--quiet", "--jobs", "2")
+    return tmp
+
+
+@pytest.fixture(scope="module")
+def matched(corridor) -> Path:
+    """The tiny recipe calibrated to the mined corridor (two bands per type: a tiny world fills few),
+    evaluated with the same suite."""
+    out = corridor / "matched"
+    r = run("generate", "tiny", "--match", corridor / "split", "--match-bands", "2", "--out", out, "--quiet")
+    (corridor / "generate.txt").write_text(r.stdout)
+    run("evaluate", out, "--suite", SUITE, "--out", corridor / "matched-run", "--quiet", "--jobs", "2")
+    return out
+
+
+def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
+    split = read_split(corridor / "split")
+    assert not (corridor / "split" / "training").exists()
     # Every query frame revisits the map: no window is novel; A.O. cases can only be derived, and are novel.
     assert all(c.id.endswith("-ao") for c in split.cases if c.type == "A.O.")
     # (This short corridor leaves nothing that aliases a window once its overlap is deleted, so it has
     # no derived A.O. case; tests/ambiguity/test_mining.py derives them on tracks made to have some.)
-    assert check_split(tmp_path / "split") == []
-    r = run("evaluate", str(tmp_path / "split"), "--suite", str(ROOT / "eval" / "topobench.yaml"),
-            "--out", str(tmp_path / "run"), "--quiet")
-    assert r.returncode == 0, r.stderr
-    res = read_results(tmp_path / "run")
+    assert check_split(corridor / "split") == []
+    # Validation blocks are drawn where the cases are: both of the corridor's types are validated.
+    types = {c.type for c in split.cases}
+    assert types == {"A+P", "P.O."}
+    for t in types:
+        assert any(c.type == t and c.role == "val" for c in split.cases), t
+        assert any(c.type == t and c.role == "test" for c in split.cases), t
+    assert "  val  A+P " in (corridor / "mine.txt").read_text()
+    res = read_results(corridor / "run")
     assert set(res.mappers) == {"gm", "sm-med", "sm-all", "pbu", "fabmap", "ratslam"}
     assert res.params["model"] == "effnet-lite1-gem" and res.params["model_ids"][0] != split.params.model
+    stats = run("stats", corridor / "split").stdout
+    assert "## Roles" in stats and "| corridor-ref-mined | val |" in stats
+
+
+def test_a_synthetic_split_matched_to_the_corridor_reports_every_band(corridor, matched):
+    report = json.loads((matched / "generation" / "report.json").read_text())["match"]
+    assert report["split"] == "corridor-ref-mined" and {b["type"] for b in report["strata"]} == {"A+P", "P.O."}
+    short = [b for b in report["strata"] if b["achieved"] < b["requested"]]
+    assert len(report["unfilled"]) == len(short)        # every band that could not be filled, by name …
+    printed = (corridor / "generate.txt").read_text()
+    for line in report["unfilled"]:
+        assert f"unfilled: {line}" in printed            # … and said so by the command
+    split = read_split(matched)
+    for b in report["strata"]:                           # never widened: every kept case lies in a band
+        assert b["achieved"] <= b["requested"]
+    assert all(any(s["type"] == c.type and s["low"] <= c.ratio <= s["high"] for s in report["strata"])
+               for c in split.cases if c.type != "A.O.")
+    # The type the corridor lacks keeps the recipe's own count, so the split has operating points.
+    assert {c.type for c in split.cases if c.role == "val"} == {"A+P", "P.O.", "A.O."}
+
+
+def test_transfer_from_the_matched_split_to_the_corridor(corridor, matched):
+    out = corridor / "transfer"
+    printed = run("transfer", corridor / "matched-run", corridor / "run", "--out", out).stdout
+    doc = json.loads((out / "transfer.json").read_text())
+    # The corridor has no A.O. case: its own operating points are undefined, only A's thresholds apply.
+    assert {c["mode"] for c in doc["comparisons"]} == {"a_on_b"}
+    assert any("only A's thresholds on B" in n for n in doc["notes"]) and "only A's thresholds on B" in printed
+    mappers = {c["mapper"] for c in doc["comparisons"]}
+    assert mappers == {"gm", "sm-med", "sm-all", "pbu", "fabmap", "ratslam"}
+    for point, per in doc["summary"]["a_on_b"].items():
+        if point == "all points":
+            continue
+        comps = [c for c in doc["comparisons"] if c["point"] == point]
+        for key in ("A+P", "P.O."):                     # Kendall's τ-b against scipy's
+            x = [c["a"]["types"][key]["rate"] for c in comps]
+            y = [c["b"]["types"][key]["rate"] for c in comps]
+            ok = [(a, b) for a, b in zip(x, y) if a is not None and b is not None]
+            theirs = kendalltau(*zip(*ok), variant="b").statistic if len(ok) > 1 else np.nan
+            ours = per["kendall"][key]["tau"]
+            assert (ours is None and np.isnan(theirs)) or ours == pytest.approx(theirs, abs=1e-12), (point, key)
+        assert per["kendall"]["BLA"]["tau"] is None      # BLA needs A.O. cases, which the corridor lacks
+        ag = per["agreement"]
+        assert ag["agree"] + ag["differ"] + ag["too few"] == sum(len(c["bins"]) for c in comps)
+    assert (out / "transfer.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_report_of_both_runs_carries_the_transfer_and_works_in_a_browser(corridor, matched):
+    from topobench_sim.report.browser import check_page
+
+    run("report", corridor / "matched-run", corridor / "run", "--out", corridor / "report")
+    page = (corridor / "report" / "index.html").read_text()
+    assert "<h2>Transfer: matched-run → run</h2>" in page and 'href="transfer.md"' in page
+    check = check_page(corridor / "report" / "index.html", corridor / "page.png")
+    assert check.problems == () and check.size == (1280, 900), check.problems
+
+
+def test_runs_typed_by_other_models_are_refused_unless_re_typed(corridor, matched):
+    # The same pair mined with the mapping model as typing model: another family.
+    run("mine", corridor / "corridor-ref", corridor / "corridor-query", "--out", corridor / "split-lite1",
+        "--model", "effnet-lite1-gem", "--quiet")
+    run("evaluate", corridor / "split-lite1", "--mappers", "gm", "--out", corridor / "run-lite1", "--quiet")
+    a, b = corridor / "matched-run", corridor / "run-lite1"
+    r = subprocess.run([TOPOBENCH, "transfer", a, b], capture_output=True, text=True)
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "--retype" in r.stderr, r.stderr
+    doc_dir = corridor / "retyped"
+    run("transfer", a, b, "--retype", "--out", doc_dir, "--quiet")
+    doc = json.loads((doc_dir / "transfer.json").read_text())
+    assert any(n.startswith("B's test cases re-typed with effnet-lite0-gem") for n in doc["notes"])
+    assert {c["mapper"] for c in doc["comparisons"]} == {"gm"}

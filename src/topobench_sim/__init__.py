@@ -25,8 +25,9 @@ if TYPE_CHECKING:  # the API's types, imported when used so that `import topoben
     from topobench_sim.mappers.base import Mapper
     from topobench_sim.records import Split
     from topobench_sim.scoring.summary import ScoreSummary
+    from topobench_sim.scoring.transfer import Transfer
 
-__all__ = ["CaseView", "MapperOutput", "__version__", "evaluate", "hold_last", "load_split", "score"]
+__all__ = ["CaseView", "MapperOutput", "__version__", "evaluate", "hold_last", "load_split", "score", "transfer"]
 
 
 def load_split(path: str | Path) -> "Split":
@@ -74,6 +75,18 @@ def score(path: str | Path, split: str | Path | None = None) -> "ScoreSummary":
     from topobench_sim.score_files import score_file
 
     return score_file(Path(path), Path(split) if split is not None else None)
+
+
+def transfer(run_a: str | Path, run_b: str | Path, *, r_edges: Sequence[float] | None = None,
+             s_edges: Sequence[float] | None = None, retype: bool = False, progress: bool = False) -> "Transfer":
+    """Compare two run folders at equal measured ambiguity (`topobench transfer`): per mapper and
+    operating point, bins of r (revisits) and S⁻ (A.O.) with both runs' k/n, intervals and verdicts;
+    `.summary()` gives the agreement shares and Kendall's τ-b, `.to_json()` all of it. Bin edges
+    default to DESIGN's α and τ_a; `retype` re-types B's cases with A's typing model."""
+    from topobench_sim.report.transfer import transfer as compare
+    from topobench_sim.scoring.bins import given_edges
+
+    return compare(Path(run_a), Path(run_b), edges=given_edges(r_edges, s_edges), retype=retype, progress=progress)
 
 
 def __getattr__(name: str):

@@ -44,16 +44,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from topobench_sim.report.transfer import transfer, transfer_markdown, write_transfer
-    from topobench_sim.scoring.bins import Edges, default_edges
+    from topobench_sim.scoring.bins import given_edges
 
     r, s = _edges(args.r_edges, "--r-edges"), _edges(args.s_edges, "--s-edges")
-    edges = None
-    if r is not None or s is not None:
-        d = default_edges()
-        try:
-            edges = Edges(r or d.r, s or d.s)
-        except ValueError as exc:
-            raise InputError("--r-edges" if r is not None else "--s-edges", str(exc)) from None
+    try:
+        edges = given_edges(r, s)
+    except ValueError as exc:
+        raise InputError("--r-edges" if r is not None else "--s-edges", str(exc), "give ascending edges") from None
     formats = figure_formats(args.format)
     result = transfer(args.run_a, args.run_b, edges=edges, retype=args.retype, progress=not args.quiet)
     print(transfer_markdown(result), end="")

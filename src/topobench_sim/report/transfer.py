@@ -146,6 +146,10 @@ def compare_runs(a: RunCases, b: RunCases, edges: Edges) -> Transfer:
             sb, own_b = _scored(b, m, own_b)
             comparisons.append(Comparison(m, point, OWN, tau_a, own_b, sa.figures(), sb.figures(),
                                           compare_bins(sa, sb, edges)))
+    if not comparisons:
+        why = next(iter(missing), "")
+        raise InputError(a.path, f"no mapper in common has an operating point on A: {why.split(': no comparison')[0]}",
+                         "A needs validation cases of every type (its thresholds are applied to B)")
     if not any(r.a.n and r.b.n for c in comparisons for r in c.bins):
         raise InputError(b.path, f"no ambiguity bin holds test cases of both {a.name} and {b.name}",
                          "check the runs' test cases and the bin edges (--r-edges, --s-edges)")

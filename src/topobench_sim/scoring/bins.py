@@ -40,6 +40,14 @@ def default_edges(measure: MeasureParams = MeasureParams()) -> Edges:
     return Edges(tuple(float(x) for x in r), tuple(float(x) for x in s))
 
 
+def given_edges(r: Sequence[float] | None, s: Sequence[float] | None) -> Edges | None:
+    """Edges from what a user gave (either measure may be left to the defaults), or None for none given."""
+    if r is None and s is None:
+        return None
+    d = default_edges()
+    return Edges(tuple(float(x) for x in (r if r is not None else d.r)), tuple(float(x) for x in (s if s is not None else d.s)))
+
+
 def case_measure(types: np.ndarray) -> np.ndarray:
     """Per case (type indices into CASE_TYPES), the measure that bins it: REVISIT or NOVEL."""
     novel = np.array([t in NOVEL_TYPES for t in CASE_TYPES])
