@@ -45,9 +45,11 @@ def run(args: argparse.Namespace) -> int:
         if args.match is not None:
             raise InputError(args.recipe, "--match calibrates a synthetic split", "drop --match for a real recipe")
         result = generate_real(args.recipe, args.out, args.data, force=args.force, progress=not args.quiet)
-        print("type  cases")
+        print("type  cases   val  test")
         for t, n in result["counts"].items():
-            print(f"{t:<6}{n:>6}")
+            print(f"{t:<6}{n:>6}{result['by_role']['val'][t]:>6}{result['by_role']['test'][t]:>6}")
+        for note in result["validation"]:
+            print(f"  {note}")
         print(f"from {len(result['per_map'])} map(s) → {args.out}")
         return 0
     report = generate(args.recipe, args.out, executor=executor(args), force=args.force, progress=not args.quiet,

@@ -226,7 +226,7 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
             pool.kinds[c.verdict.kind] += 1
             if c.type is None:
                 pool.windows[c.verdict.reason] += 1
-            elif not in_band(c, recipe.bands):
+            elif not in_band(c, recipe.bands) and stratum_of(recipe.strata, c.type, _value(c)) is None:
                 pool.windows[OUT_OF_BAND] += 1
             else:
                 pool.windows[c.type] += 1  # only these can be kept: memory stays with what is eligible

@@ -88,8 +88,7 @@ class GeneratorRecipe:
     def band_open(self, ctype: str, value: float | None, kept: int) -> bool:
         """Whether a case of this type and measured value may join `kept` others of its stratum (always,
         for a type without strata)."""
-        mine = [s for s in self.strata if s.type == ctype]
-        if not mine:
+        if not any(s.type == ctype for s in self.strata):
             return True
         k = stratum_of(self.strata, ctype, value)
         return k is not None and kept < self.strata[k].count
@@ -187,8 +186,10 @@ def matched_recipe(recipe: GeneratorRecipe, reference: Path, bands: int = DEFAUL
 
     ref = read_split(reference)
     if ref.params.measure != recipe.measure:
-        raise InputError(reference, f"measured with {ref.params.measure}, the recipe with {recipe.measure}",
-                         "mine the reference with the recipe's constants (L, t2, ...) or set them in the recipe")
+        differ = ", ".join(f"{k} {v} (recipe {getattr(recipe.measure, k)})" for k, v in asdict(ref.params.measure).items()
+                           if getattr(recipe.measure, k) != v)
+        raise InputError(reference, f"measured with other constants: {differ}",
+                         "mine the reference with the recipe's constants or set them in the recipe")
     if bands < 1:
         raise InputError("--match-bands", f"must be at least 1, got {bands}")
     strata = match_strata(ref.cases, recipe.cases, bands)

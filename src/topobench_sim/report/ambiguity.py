@@ -61,6 +61,7 @@ def accuracy_vs_ambiguity(splits: dict[str, tuple[Sequence[Case], float]], decis
             ax.set_ylim(-0.02, 1.02)
             ax.grid(alpha=0.3)
             ax.set_ylabel("test accuracy at BLA_max")
-    axes[0][1].legend(fontsize=7, loc="best")
+    if axes[0][1].get_legend_handles_labels()[0]:  # a run with no BLA_max threshold draws no line
+        axes[0][1].legend(fontsize=7, loc="best")
     fig.tight_layout()
     return save_figure(fig, path, formats)
