@@ -2,8 +2,8 @@
 written in the TUM RGB-D layout, imported, mined (validation cases of both its types), evaluated with the
 shipped suite (all six baselines, FAB-MAP on its default codebook: the split has no training
 traversals) and re-checked; then the sim-to-real flow in miniature: the tiny synthetic recipe
-generated with --match against the mined corridor, evaluated with the same suite, and `transfer` and
-`report` comparing the two — the report page opened in headless Chromium."""
+generated with --match against the mined corridor, evaluated with the same suite, and `transfer`
+comparing the two (tests/report/test_transfer.py opens a report of two sources in headless Chromium)."""
 
 import json
 import shutil
@@ -136,26 +136,16 @@ def test_transfer_from_the_matched_split_to_the_corridor(corridor, matched):
     assert (out / "transfer.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_the_report_of_both_runs_carries_the_transfer_and_works_in_a_browser(corridor, matched):
-    from topobench_sim.report.browser import check_page
-
-    run("report", corridor / "matched-run", corridor / "run", "--out", corridor / "report")
-    page = (corridor / "report" / "index.html").read_text()
-    assert "<h2>Transfer: matched-run → run</h2>" in page and 'href="transfer.md"' in page
-    check = check_page(corridor / "report" / "index.html", corridor / "page.png")
-    assert check.problems == () and check.size == (1280, 900), check.problems
-
-
 def test_runs_typed_by_other_models_are_refused_unless_re_typed(corridor, matched):
-    # The same pair mined with the mapping model as typing model: another family.
+    # The same pair mined with the mapping model as its typing model: another family. GM runs on it.
     run("mine", corridor / "corridor-ref", corridor / "corridor-query", "--out", corridor / "split-lite1",
         "--model", "effnet-lite1-gem", "--quiet")
     run("evaluate", corridor / "split-lite1", "--mappers", "gm", "--out", corridor / "run-lite1", "--quiet")
     a, b = corridor / "matched-run", corridor / "run-lite1"
     r = subprocess.run([TOPOBENCH, "transfer", a, b], capture_output=True, text=True)
     assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "--retype" in r.stderr, r.stderr
-    doc_dir = corridor / "retyped"
-    run("transfer", a, b, "--retype", "--out", doc_dir, "--quiet")
-    doc = json.loads((doc_dir / "transfer.json").read_text())
-    assert any(n.startswith("B's test cases re-typed with effnet-lite0-gem") for n in doc["notes"])
+    # Re-typed with A's model (whitened on B's map), B's windows are measured again by the kernel.
+    run("transfer", a, b, "--retype", "--out", corridor / "retyped", "--quiet")
+    doc = json.loads((corridor / "retyped" / "transfer.json").read_text())
+    assert any(n.startswith("B's test cases re-typed with effnet-lite0-gem") for n in doc["notes"]), doc["notes"]
     assert {c["mapper"] for c in doc["comparisons"]} == {"gm"}

@@ -151,7 +151,8 @@ def compare_runs(a: RunCases, b: RunCases, edges: Edges) -> Transfer:
         raise InputError(a.path, f"no mapper in common has an operating point on A: {why.split(': no comparison')[0]}",
                          "A needs validation cases of every type (its thresholds are applied to B)")
     if not any(r.a.n and r.b.n for c in comparisons for r in c.bins):
-        raise InputError(b.path, f"no ambiguity bin holds test cases of both {a.name} and {b.name}",
+        why = f" ({b.note})" if b.note else ""
+        raise InputError(b.path, f"no ambiguity bin holds test cases of both {a.name} and {b.name}{why}",
                          "check the runs' test cases and the bin edges (--r-edges, --s-edges)")
     notes = [n for n in (a.note, b.note) if n] + [f"{', '.join(ms)}: {why}" for why, ms in missing.items()]
     return Transfer(str(a.path), str(b.path), edges, tuple(comparisons), tuple(notes))
