@@ -134,18 +134,3 @@ def test_transfer_from_the_matched_split_to_the_corridor(corridor, matched):
         ag = per["agreement"]
         assert ag["agree"] + ag["differ"] + ag["too few"] == sum(len(c["bins"]) for c in comps)
     assert (out / "transfer.png").read_bytes()[:4] == b"\x89PNG"
-
-
-def test_runs_typed_by_other_models_are_refused_unless_re_typed(corridor, matched):
-    # The same pair mined with the mapping model as its typing model: another family. GM runs on it.
-    run("mine", corridor / "corridor-ref", corridor / "corridor-query", "--out", corridor / "split-lite1",
-        "--model", "effnet-lite1-gem", "--quiet")
-    run("evaluate", corridor / "split-lite1", "--mappers", "gm", "--out", corridor / "run-lite1", "--quiet")
-    a, b = corridor / "matched-run", corridor / "run-lite1"
-    r = subprocess.run([TOPOBENCH, "transfer", a, b], capture_output=True, text=True)
-    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "--retype" in r.stderr, r.stderr
-    # Re-typed with A's model (whitened on B's map), B's windows are measured again by the kernel.
-    run("transfer", a, b, "--retype", "--out", corridor / "retyped", "--quiet")
-    doc = json.loads((corridor / "retyped" / "transfer.json").read_text())
-    assert any(n.startswith("B's test cases re-typed with effnet-lite0-gem") for n in doc["notes"]), doc["notes"]
-    assert {c["mapper"] for c in doc["comparisons"]} == {"gm"}

@@ -146,3 +146,22 @@ def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(run
     problems = " | ".join(check_page(broken, runs / "broken.png").problems)
     for what in ("console error: boom", "gone.png did not decode", "missing.md", "failed request"):
         assert what in problems, problems
+
+
+@pytest.mark.slow
+def test_runs_typed_by_other_models_are_refused_unless_re_typed(runs, tiny_split):
+    # A: GM on the tiny split (typed with EfficientNet-Lite0); B: GM on the example split (typed with
+    # its own synthetic descriptors). Re-typed with A's model — Lite0 whitened on B's map traversal —
+    # B's windows are measured again by the kernel; one bin per measure takes whatever is left.
+    for name, split in (("tiny-gm", tiny_split), ("example-gm", EXAMPLE_SPLIT)):
+        r = topobench("evaluate", split, "--mappers", "gm", "--model", "reference", "--out", runs / name, "--quiet")
+        assert r.returncode == 0, r.stderr
+    r = topobench("transfer", runs / "tiny-gm", runs / "example-gm")
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "--retype" in r.stderr, r.stderr
+    r = topobench("transfer", runs / "tiny-gm", runs / "example-gm", "--retype", "--r-edges", "0,inf",
+                  "--s-edges", "0,1", "--out", runs / "retyped", "--quiet")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((runs / "retyped" / "transfer.json").read_text())
+    note = next(n for n in doc["notes"] if n.startswith("B's test cases re-typed with effnet-lite0-gem"))
+    kept = int(note.split(": ")[1].split(" kept")[0])
+    assert 0 < kept and sum(r["b"]["n"] for c in doc["comparisons"][:1] for r in c["bins"]) == kept
