@@ -11,10 +11,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from topobench_sim.ambiguity.classify import at_precision
 from topobench_sim.records import CASE_TYPES, NOVEL_TYPES, Case
 
 DEFAULT_BANDS = 5
-STORED_DECIMALS = 9  # cases.jsonl keeps S⁺, S⁻ and r to 9 decimals
 
 
 @dataclass(frozen=True)
@@ -29,11 +29,11 @@ class Stratum:
     closed: bool = False
 
     def holds(self, value: float | None) -> bool:
-        """Whether a measured value lies in the band, compared as cases store it (9 decimals), so that a
+        """Whether a measured value lies in the band, compared at the precision cases store it, so that a
         window measured afresh falls in the band its stored twin in a reference would."""
         if value is None or math.isnan(value):
             return False
-        value = round(float(value), STORED_DECIMALS)
+        value = at_precision(value)
         return self.low <= value < self.high or (self.closed and value == self.high)
 
     def to_json(self) -> dict:

@@ -40,6 +40,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from topobench_sim.generate.pipeline import generate
     from topobench_sim.generate.real import generate_real, is_real_recipe
+    from topobench_sim.report.stats import fragile_summary
 
     if is_real_recipe(args.recipe):
         if args.match is not None:
@@ -64,4 +65,5 @@ def run(args: argparse.Namespace) -> int:
         for line in m["unfilled"]:
             print(f"  unfilled: {line}")
     print(f"roles per {report['role_unit']}; rounds: {len(report['rounds'])}; report: {args.out}/generation/report.md")
+    print(fragile_summary(report))
     return 0
