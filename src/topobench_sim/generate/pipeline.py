@@ -315,7 +315,7 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
 def _check_reference_model(recipe: GeneratorRecipe, base_id: str, reference: Path) -> None:
     """A split calibrated to a reference must be typed by the reference's model family (the base model and
     its kind of whitening, PCA here; each split fits its own on traversals it does not evaluate)."""
-    from topobench_sim.vpr.whitening import model_family
+    from topobench_sim.io.manifest import model_family
 
     ours, theirs = f"{base_id}+pw", model_family(recipe.matched_to["model"])
     if ours != theirs:

@@ -69,6 +69,16 @@ def model_key(model_id: str) -> str:
     return m.group(1) if m else model_id
 
 
+def model_family(model_id: str) -> str:
+    """A model id with its whitening's kind but not its dimension or digest: 'effnet-lite0-gem-57934424+pw'.
+    Splits typed by one family measure on one scale (DESIGN §3), each whitened on its own traversals
+    that are not evaluated (to fewer dimensions where those have few frames): what `transfer` and
+    `generate --match` require two splits to share."""
+    key = model_key(model_id)
+    base, plus, tag = key.partition("+")
+    return base + plus + tag.rstrip("0123456789") if plus else key
+
+
 def normal_path(rel: str) -> str:
     """A split file's path with the model folder of a descriptor file given by its `model_key`."""
     parts = rel.split("/")

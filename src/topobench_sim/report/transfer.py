@@ -47,7 +47,7 @@ class RunCases:
 def read_run_cases(run: Path) -> RunCases:
     """A run, its splits' test cases and the one typing model family they share (else an error)."""
     from topobench_sim.io.split import read_split
-    from topobench_sim.vpr.whitening import model_family
+    from topobench_sim.io.manifest import model_family
 
     run = Path(run)
     res = read_results(run)

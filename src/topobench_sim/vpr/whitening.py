@@ -203,17 +203,6 @@ def same_place_pairs(xy: np.ndarray, yaw: np.ndarray, condition: Sequence | None
     return np.stack([i[same], j[same]], axis=1), np.stack([i[diff], j[diff]], axis=1)
 
 
-def model_family(model_id: str) -> str:
-    """A model id with its whitening's kind but not its dimension or digest: 'effnet-lite0-gem-57934424+pw'.
-    Splits typed by one family measure on one scale (DESIGN §3), each whitened on its own traversals
-    that are not evaluated (to fewer dimensions where those have few frames)."""
-    from topobench_sim.io.manifest import model_key  # the id without its whitening digest
-
-    key = model_key(model_id)
-    base, plus, tag = key.partition("+")
-    return base + plus + tag.rstrip("0123456789") if plus else key
-
-
 class WhitenedModel:
     """A model followed by its whitening; the id says both, so cached rows never mix."""
 
