@@ -7,19 +7,17 @@ comparing the two (tests/report/test_transfer.py opens a report of two sources i
 
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.stats import kendalltau
 
+from tests.conftest import topobench, topobench_process
 from topobench_sim.check import check_split
 from topobench_sim.io.results import read_results
 from topobench_sim.io.split import read_split
 
-TOPOBENCH = str(Path(sys.executable).parent / "topobench")
 ROOT = Path(__file__).resolve().parents[1]
 CORRIDOR = ROOT / "tests" / "data" / "corridor"
 SUITE = str(ROOT / "eval" / "topobench.yaml")
@@ -41,7 +39,8 @@ def write_tum(src: Path, root: Path) -> None:
 
 
 def run(*args):
-    r = subprocess.run([TOPOBENCH, *map(str, args)], capture_output=True, text=True, timeout=1500)
+    """A command that must succeed, run in this process as the console script would (start-up once)."""
+    r = topobench(*args)
     assert r.returncode == 0, r.stderr
     return r
 
@@ -56,7 +55,7 @@ def corridor(tmp_path_factory) -> Path:
         run("import", "tum", tmp / "tum" / f"corridor-{name}", "--out", tmp / f"corridor-{name}")
     mined = run("mine", tmp / "corridor-ref", tmp / "corridor-query", "--out", tmp / "split", "--quiet")
     (tmp / "mine.txt").write_text(mined.stdout)
-    run("evaluate", tmp / "split", "--suite", SUITE, "--out", tmp / "run", "--quiet", "--jobs", "2")
+    run("evaluate", tmp / "split", "--suite", SUITE, "--out", tmp / "run", "--quiet")
     return tmp
 
 
@@ -65,9 +64,10 @@ def matched(corridor) -> Path:
     """The tiny recipe calibrated to the mined corridor (two bands per type: a tiny world fills few),
     evaluated with the same suite."""
     out = corridor / "matched"
-    r = run("generate", "tiny", "--match", corridor / "split", "--match-bands", "2", "--out", out, "--quiet")
+    r = topobench_process("generate", "tiny", "--match", corridor / "split", "--match-bands", "2", "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
     (corridor / "generate.txt").write_text(r.stdout)
-    run("evaluate", out, "--suite", SUITE, "--out", corridor / "matched-run", "--quiet", "--jobs", "2")
+    run("evaluate", out, "--suite", SUITE, "--out", corridor / "matched-run", "--quiet")
     return out
 
 
