@@ -106,6 +106,34 @@ def test_heavy_models_are_simplified_to_their_budget():
     assert len(small.faces) <= budget * 1.05 and np.linalg.norm(small.positions, axis=1) == pytest.approx(1.0, abs=0.05)
 
 
+def test_a_budget_never_costs_a_model_its_thin_parts():
+    from topobench_sim.assets.models import MIN_AREA_KEPT, _budget, _simplify, surface_area
+    from topobench_sim.assets.obj import MeshPart, ObjMaterial
+    import trimesh
+
+    # a thin ring (a lamp's rim, a shelf's edge): decimated to its budget it folds into slivers
+    ring = trimesh.creation.annulus(r_min=0.49, r_max=0.5, height=0.01, sections=200)
+    part = MeshPart(ObjMaterial("m"), ring.vertices.astype(np.float32), ring.vertex_normals.astype(np.float32),
+                    np.zeros((len(ring.vertices), 2), np.float32), ring.faces.astype(np.int32))
+    assert surface_area(_simplify(part, 60)) < MIN_AREA_KEPT * surface_area(part)  # what the guard is for
+    (kept,) = _budget([part], 60)
+    assert surface_area(kept) >= MIN_AREA_KEPT * surface_area(part) and len(kept.faces) < len(part.faces)
+
+
+def test_a_damaged_mesh_cache_entry_is_rebuilt(fixture_assets, tmp_path):
+    from topobench_sim.assets.models import _cache_path, model_mesh
+
+    a = load_assets()
+    m = a.model("sweethome3d:eTeks#bed140x190")
+    lib = a.libraries[m.library]
+    first = model_mesh(lib, m, tmp_path, a.default_mtl)
+    path = _cache_path(tmp_path, lib, m, None, a.default_mtl)
+    path.write_bytes(b"PK\x03\x04 not a zip")
+    again = model_mesh(lib, m, tmp_path, a.default_mtl)
+    assert again.faces == first.faces and np.array_equal(again.parts[0].positions, first.parts[0].positions)
+    assert _cache_path(tmp_path, lib, m, None, "") != path  # another default material table, another entry
+
+
 def _deb(files: dict[str, bytes]) -> bytes:
     buf = io.BytesIO()
     with tarfile.open(fileobj=buf, mode="w:xz") as tar:

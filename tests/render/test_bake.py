@@ -78,3 +78,19 @@ def test_colours_grow_with_light_and_keep_alpha_one():
     t = _terms([FLOOR], _points((0.0, 0.0, 0.0), (8.0, 0.0, 0.0)), [(0.0, 0.0, 2.5)])
     c = vertex_colours({"p": t}, LIGHTING_PRESETS["night"])["p"]
     assert c.shape == (2, 4) and (c[:, 3] == 1).all() and (c[0, :3] > c[1, :3]).all()
+
+
+def test_a_dimmer_condition_dims_the_lamps_too():
+    from topobench_sim.world import Condition
+
+    t = _terms([FLOOR], _points((0.0, 0.0, 0.0)), [(0.0, 0.0, 2.5)])
+    full, half = (Condition("night", intensity=k) for k in (1.0, 0.5))
+    lit = vertex_colours({"p": t}, full.resolved_lighting(), full.intensity)["p"][0, :3]
+    dim = vertex_colours({"p": t}, half.resolved_lighting(), half.intensity)["p"][0, :3]
+    off = vertex_colours({"p": t}, full.resolved_lighting(), 0.0)["p"][0, :3]
+    # at night the lamp is nearly all the light: half the intensity is about half the linear light
+    from topobench_sim.render.bake import GAMMA
+
+    ratio = (dim ** (1 / GAMMA)) / (lit ** (1 / GAMMA))
+    assert ratio == pytest.approx(np.full(3, 0.5), abs=0.08)
+    assert (off < lit).all()  # lamps off: only the night sky and ambient

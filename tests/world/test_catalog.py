@@ -99,15 +99,42 @@ def test_a_half_twin_swaps_half_of_its_items_for_others_of_the_same_role(fixture
     from topobench_sim.world.finish import ROLES
 
     world = build_world(_recipe(twins=(TwinSpec("room-0", "room-4", 0.5),)))
-    src = {e.id.split("/", 1)[1]: e for e in world.elements if e.region == "room-0"}
-    dst = {e.id.split("/", 1)[1]: e for e in world.elements if e.region == "room-4"}
+    fixtures = ("door", "window", "light")  # the building's, not the room's: twins do not copy them
+    src = {e.id.split("/", 1)[1]: e for e in world.elements if e.region == "room-0" and e.kind not in fixtures}
+    dst = {e.id.split("/", 1)[1]: e for e in world.elements if e.region == "room-4" and e.kind not in fixtures}
     same = sum(1 for k, e in dst.items() if k in src and [p.model for p in e.pieces] == [p.model for p in src[k].pieces])
     changed = len(src) - same
-    assert 0 < changed < len(src)
+    surfaces = sum(world.region_materials["room-4"][s] != world.region_materials["room-0"][s] for s in ("floor", "wall"))
+    assert set(dst) == set(src)  # nothing is dropped: a unit that cannot change leaves the turn to another
+    assert changed + surfaces == round(0.5 * (len(src) + 2))
     for k, e in dst.items():
         for p, q in zip(e.pieces, src[k].pieces):
-            if p.model != q.model:  # a swap stays in the role: another of the same candidates
+            if p.model != q.model:  # a swap stays in the role: another of the same candidates, inside the old box
                 assert any(p.model in keys and q.model in keys for keys in ROLES.values()), (p.model, q.model)
+                assert all(a <= b + 0.02 for a, b in zip(p.size, q.size)), (p.model, q.model)
+                assert not any(abs(o.z - q.top) < 0.02 for o in src[k].pieces if o is not q)  # it carried nothing
+
+
+def test_a_swap_never_grows_a_model_out_of_its_place(fixture_assets):
+    from topobench_sim.world.catalog import _swapped
+    from topobench_sim.world.finish import choose_finish
+    from topobench_sim.world.furniture import Element
+    from topobench_sim.world.pieces import Piece
+
+    assets = load_assets()
+    finish = choose_finish(assets, "neutral", True, 1)
+    desk_key = finish.model("desk")
+    m = assets.model(desk_key)
+    rng = np.random.default_rng(0)
+    full = Piece(desk_key, 2.0, 1.0, 0.0, 0.0, (m.width, m.depth, m.height))
+    assert _swapped(Element("r/desk-1", "r", "desk", (), True, (full,)), rng, assets, finish) is not None
+    small = Piece(desk_key, 2.0, 1.0, 0.0, 0.0, (m.width / 2, m.depth, m.height))  # every other desk is wider
+    assert _swapped(Element("r/desk-1", "r", "desk", (), True, (small,)), rng, assets, finish) is None
+    pc = assets.model(finish.model("computer"))
+    on_top = Piece(finish.model("computer"), 2.0, 1.05, full.top, 0.0, (pc.width, pc.depth, pc.height))
+    for _ in range(5):  # a desk with a computer on it keeps its model; the computer may change
+        e = _swapped(Element("r/desk-1", "r", "desk", (), True, (full, on_top)), rng, assets, finish)
+        assert e is not None and e.pieces[0] == full and e.pieces[1].model != on_top.model
 
 
 def test_the_world_credits_every_asset_it_uses(world):
@@ -137,3 +164,64 @@ def test_a_world_with_assets_renders_identically_twice_and_differs_by_seed(fixtu
     assert all(x.std() > 5 for x in first)  # pictures, not blanks
     other = PyrenderRenderer(build_world(_recipe(seed=6)), Condition("dusk"), cam).render(poses)
     assert any(x.tobytes() != y.tobytes() for x, y in zip(first, other))
+
+
+def _box_gap(a: np.ndarray, b: np.ndarray) -> float:
+    """Distance between the bounding rectangles of two footprints (0 where they meet)."""
+    dx = max(a[:, 0].min() - b[:, 0].max(), b[:, 0].min() - a[:, 0].max(), 0.0)
+    dy = max(a[:, 1].min() - b[:, 1].max(), b[:, 1].min() - a[:, 1].max(), 0.0)
+    return math.hypot(dx, dy)
+
+
+def test_no_furniture_stands_in_front_of_a_window(world):
+    windows = [p for e in world.elements if e.kind == "window" for p in e.pieces]
+    assert windows
+    for e in world.elements:
+        if e.kind in ("door", "window", "light"):
+            continue
+        for p in e.pieces:  # on any wall, a corner's neighbour included; a radiator under the sill is fine
+            for w in windows:
+                fp, wp = p.footprint(), w.footprint()
+                across = 0 if np.ptp(wp[:, 0]) < np.ptp(wp[:, 1]) else 1  # the axis through the wall
+                lo, hi = wp.min(axis=0), wp.max(axis=0)
+                lo[across] -= 0.25
+                hi[across] += 0.25  # the space in front of the window, at its height
+                inside = (fp.min(axis=0) < hi).all() and (lo < fp.max(axis=0)).all()
+                assert not (inside and p.z < w.top and w.z < p.top), (e.id, p.model)
+
+
+def test_moved_objects_and_clutter_keep_to_their_rooms_and_off_the_route(world):
+    import cv2
+
+    from topobench_sim.world.conditions import apply_condition
+    from topobench_sim.world.layouts import RES
+
+    corridor = max((r for r in world.plan.regions if r.kind == "corridor"), key=lambda r: r.width * r.depth)
+    cx, cy = corridor.center
+    if corridor.width >= corridor.depth:
+        xs = np.arange(corridor.x0 + 0.4, corridor.x1 - 0.4, 0.5)
+        route = np.column_stack([xs, np.full(len(xs), cy)])
+    else:
+        ys = np.arange(corridor.y0 + 0.4, corridor.y1 - 0.4, 0.5)
+        route = np.column_stack([np.full(len(ys), cx), ys])
+    before = {e.id: e for e in world.elements}
+    out = apply_condition(world.elements, Condition("day", moved=1.0, clutter=10, seed=3), world.plan.regions,
+                          "clutter", world, route)
+    moved = [e for e in out if e.id in before and e != before[e.id]]
+    clutter = [e for e in out if e.kind == "clutter"]
+    assert moved and len(clutter) >= 5
+    floor = [(e.id, p.footprint()) for e in out for p in e.pieces if p.z < 1.0 and e.kind not in ("door", "window", "light")]
+    for e in moved + clutter:
+        r = world.plan.region(e.region)
+        for p in e.pieces:
+            fp = p.footprint()
+            assert r.x0 - 1e-6 <= fp[:, 0].min() and fp[:, 0].max() <= r.x1 + 1e-6, e.id
+            assert r.y0 - 1e-6 <= fp[:, 1].min() and fp[:, 1].max() <= r.y1 + 1e-6, e.id
+            poly = fp.astype(np.float32).reshape(-1, 1, 2)
+            gap = min(-cv2.pointPolygonTest(poly, (float(x), float(y)), True) for x, y in route)
+            assert gap >= 0.45 - 1e-6, (e.id, gap)  # the robot's path stays clear
+            if p.z < 1.0:
+                assert all(other == e.id or _box_gap(fp, g) > 0 for other, g in floor), e.id
+    for e in clutter:
+        x, y = e.pieces[0].footprint().mean(axis=0)
+        assert world.free[int(y / RES), int(x / RES)], e.id

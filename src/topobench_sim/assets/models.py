@@ -6,8 +6,10 @@ cached per library digest and model id, so a world builds from the cache after t
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,8 +19,9 @@ from topobench_sim.assets.library import CatalogModel, Library
 from topobench_sim.assets.obj import MeshPart, ObjMaterial, parse_mtl, read_obj
 from topobench_sim.io.atomic import write_bytes_atomic
 
-MESH_VERSION = 6  # bump when the processing below changes what a cached mesh holds
+MESH_VERSION = 7  # bump when the processing below changes what a cached mesh holds
 MAX_FACES = 1200  # the most faces a model keeps (quadric decimation above its budget, face_budget)
+MIN_AREA_KEPT = 0.85  # a decimation that loses more of a part's surface than this (thin shelves, legs) is undone
 MIN_OPACITY = 0.75  # parts more transparent than this (window glass) are left out
 # Sweet Home 3D models: x right, y up, front towards +z. The item frame: x across, y depth (front
 # towards +y), z up. (X, Y, Z) → (−X, Z, Y) is the proper rotation between the two.
@@ -114,7 +117,25 @@ def _budget(parts: list[MeshPart], max_faces: int) -> list[MeshPart]:
     if total <= max_faces:
         return parts
     share = max_faces / total
-    return [_simplify(p, int(len(p.faces) * share)) if len(p.faces) > 32 else p for p in parts]
+    return [_kept_shape(p, int(len(p.faces) * share)) if len(p.faces) > 32 else p for p in parts]
+
+
+def surface_area(part: MeshPart) -> float:
+    """A part's total triangle area (m²)."""
+    t = part.positions.astype(np.float64)[part.faces]
+    return float(0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
+
+
+def _kept_shape(part: MeshPart, target: int) -> MeshPart:
+    """The part simplified to about `target` faces, or up to eight times as many, as long as it
+    keeps its surface (MIN_AREA_KEPT); otherwise the part as it is: a budget never costs a model
+    its shelves."""
+    area = surface_area(part)
+    for t in (target, 2 * target, 4 * target, 8 * target):
+        out = _simplify(part, t)
+        if out is part or area <= 0 or surface_area(out) >= MIN_AREA_KEPT * area:
+            return out
+    return part
 
 
 def build_model_mesh(library: Library, model: CatalogModel, default_mtl: str = "", max_faces: int | None = None) -> ModelMesh:
@@ -129,10 +150,11 @@ def build_model_mesh(library: Library, model: CatalogModel, default_mtl: str = "
     return ModelMesh(model.key, _budget(_stretch(parts, model), max_faces), (model.width, model.depth, model.height))
 
 
-def _cache_path(root: Path, library: Library, model: CatalogModel, max_faces: int | None) -> Path:
+def _cache_path(root: Path, library: Library, model: CatalogModel, max_faces: int | None, default_mtl: str = "") -> Path:
     safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", model.id)
     budget = face_budget(model) if max_faces is None else max_faces
-    return root / "meshes" / f"{library.name}-{library.sha256[:12]}" / f"{safe}-v{MESH_VERSION}-{budget}.npz"
+    mtl = f"-{hashlib.sha256(default_mtl.encode()).hexdigest()[:8]}" if default_mtl else ""
+    return root / "meshes" / f"{library.name}-{library.sha256[:12]}" / f"{safe}-v{MESH_VERSION}-{budget}{mtl}.npz"
 
 
 def _save(path: Path, mesh: ModelMesh) -> None:
@@ -161,11 +183,11 @@ def _load(path: Path) -> ModelMesh:
 def model_mesh(library: Library, model: CatalogModel, cache: Path, default_mtl: str = "",
                max_faces: int | None = None) -> ModelMesh:
     """A normalised model, from the cache when it holds one for this library digest."""
-    path = _cache_path(cache, library, model, max_faces)
+    path = _cache_path(cache, library, model, max_faces, default_mtl)
     if path.is_file():
         try:
             return _load(path)
-        except (OSError, ValueError, KeyError):
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
             pass  # a damaged cache entry is rebuilt
     mesh = build_model_mesh(library, model, default_mtl, max_faces)
     _save(path, mesh)

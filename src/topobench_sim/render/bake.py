@@ -183,15 +183,18 @@ def _to_colour(light_rgb: np.ndarray, exposure: float) -> np.ndarray:
     return np.concatenate([c, np.ones((len(c), 1))], axis=1).astype(np.float32)
 
 
-def vertex_colours(terms: dict[str, Terms], light: Lighting, lamps_on: bool = True,
+def vertex_colours(terms: dict[str, Terms], light: Lighting, lamp_scale: float = 1.0,
                    exposure: float = EXPOSURE) -> dict[str, np.ndarray]:
     """The baked colour of every vertex under a lighting: ambient (sky light and light bounced off
-    the room, both blocked where the hemisphere is occluded), light through windows, lamps, sun."""
-    lamp_rgb = np.array(light.lamp_colour) * (K_LAMP if lamps_on else 0.0)
+    the room, both blocked where the hemisphere is occluded), light through windows, lamps (the
+    building's own at every time of day, scaled by `lamp_scale`: a condition's intensity; 0 is
+    lamps off), sun."""
+    k_lamp = K_LAMP * lamp_scale
+    lamp_rgb = np.array(light.lamp_colour) * k_lamp
     sun_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SUN
     sky_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SKY * 0.35 + np.array(light.ambient) * K_SKY
     every = [t for t in terms.values()]
-    mean_direct = float(np.mean(np.concatenate([t.lamp for t in every]))) * K_LAMP if every else 0.0
+    mean_direct = float(np.mean(np.concatenate([t.lamp for t in every]))) * k_lamp if every else 0.0
     ambient = np.array(light.ambient) * K_AMBIENT + K_BOUNCE * mean_direct * np.array(light.lamp_colour)
     out = {}
     for name, t in terms.items():

@@ -77,8 +77,8 @@ def _catalog(world: World, condition: Condition, route_xy) -> Surfaces:
     fittings = piece_batches(assets, [p for e in lights for p in e.pieces])
     sky = box_batches(outdoor)
     light = condition.resolved_lighting()
-    colours = vertex_colours(bake_terms(lit, list(lit.values()), np.array(world.lights), light), light)
-    glow = np.minimum(np.array(light.lamp_colour) * 1.6, 1.6)
+    colours = vertex_colours(bake_terms(lit, list(lit.values()), np.array(world.lights), light), light, condition.intensity)
+    glow = np.minimum(np.array(light.lamp_colour) * 1.6 * condition.intensity, 1.6)
     parts = [(lit, colours), (fittings, emissive_colours(fittings, glow)), (sky, outdoor_colours(sky, light))]
     batches = merge(*(p[0] for p in parts))
     merged: dict[str, list[np.ndarray]] = {}
@@ -90,9 +90,10 @@ def _catalog(world: World, condition: Condition, route_xy) -> Surfaces:
 
 def surfaces(world: World, condition: Condition, route_xy: np.ndarray | None = None) -> Surfaces:
     """The world's surfaces under `condition` (people, if the condition has them, stand beside
-    `route_xy`). The last few are kept: another traversal of the same world and condition bakes
-    nothing."""
-    route_key = np.asarray(route_xy).tobytes() if route_xy is not None and condition.people else b""
+    `route_xy`; clutter and moved objects keep off it). The last few are kept: another traversal
+    of the same world, condition and route bakes nothing."""
+    by_route = world.recipe.style == "catalog" and (condition.people or condition.clutter or condition.moved)  # these keep off the route
+    route_key = np.asarray(route_xy).tobytes() if route_xy is not None and by_route else b""
     key = (id(world), condition, route_key)
     if key in _KEPT and _KEPT[key][0] is world:
         _KEPT.move_to_end(key)

@@ -208,15 +208,37 @@ def _twin(twin: TwinSpec, i: int, plan: FloorPlan, elements: dict[str, list[Elem
                      for k, v in rmats[src.id].items()}
     copies = [_moved(e, move, e.id.replace(src.id, dst.id, 1), dst.id) for e in elements[src.id]]
     rng = np.random.default_rng([recipe.seed, 1000 + i])
-    units = ["floor", "wall"] + [e.id for e in copies]
-    k = int(round((1.0 - twin.fidelity) * len(units)))
-    changed = set(rng.permutation(len(units))[:k].tolist())
-    kept = [e if idx + 2 not in changed else _swapped(e, rng, assets, finish) for idx, e in enumerate(copies)]
-    if 0 in changed:
-        rmats[dst.id]["floor"] = next(f for f in ("floor-carpet", "floor-wood", "floor-tiles") if f != rmats[dst.id]["floor"])
-    if 1 in changed and finish.accents:
-        rmats[dst.id]["wall"] = finish.accents[int(rng.integers(len(finish.accents)))]
-    elements[dst.id] = [e for e in kept if e is not None]
+    n_units = 2 + len(copies)  # the floor, the walls, then every item
+    k = int(round((1.0 - twin.fidelity) * n_units))
+    done = 0
+    for idx in rng.permutation(n_units).tolist():  # units in a random order until k have changed
+        if done == k:
+            break
+        if idx == 0:
+            rmats[dst.id]["floor"] = next(f for f in ("floor-carpet", "floor-wood", "floor-tiles")
+                                          if f != rmats[dst.id]["floor"])
+        elif idx == 1:
+            if not finish.accents:
+                continue
+            rmats[dst.id]["wall"] = finish.accents[int(rng.integers(len(finish.accents)))]
+        else:
+            swapped = _swapped(copies[idx - 2], rng, assets, finish)
+            if swapped is None:
+                continue  # nothing else fits where it stands: another unit changes instead
+            copies[idx - 2] = swapped
+        done += 1
+    elements[dst.id] = copies
+
+
+def _unblock_windows(room: Room, elements: list[Element]) -> None:
+    """A twin's copied furniture stands where its source's did, which may be in front of a window
+    of the twin's own walls: that window is walled up (real buildings have blank walls), the copy
+    stays as it is."""
+    def blocked(o) -> bool:
+        alone = Room(room.region, room.walls, room.doors, [o])
+        return any(alone.meets_window(p.footprint(), p.z, p.top) for e in elements for p in e.pieces)
+
+    room.windows = [o for o in room.windows if not blocked(o)]
 
 
 def _moved(e: Element, move, new_id: str, region: str) -> Element:
@@ -233,24 +255,33 @@ def _moved(e: Element, move, new_id: str, region: str) -> Element:
 
 
 def _swapped(e: Element, rng: np.random.Generator, assets, finish: Finish) -> Element | None:
-    """An element with its models replaced by other candidates of the same role (same footprint
-    centre and heading, each at its own catalog size); None where the role has no other model."""
-    role = e.kind
-    if role == "picture":
+    """An element with its models replaced by other candidates of the same role, each at its own
+    catalog size, where it fits inside the box of the model it replaces (same back-centre and
+    heading: so it meets nothing the original did not, not even a window above); a model that
+    another stands on (a desk under its computer) keeps its place. None where nothing changes."""
+    if e.kind == "picture":
         pics = [s for s in finish.surfaces if s.startswith("picture-")]
         new = pics[int(rng.integers(len(pics)))]
         return Element(e.id, e.region, e.kind, e.boxes, e.movable,
                        tuple(Piece(p.model, p.x, p.y, p.z, p.yaw, p.size, (("Picture", new),)) for p in e.pieces))
-    options = {p.model: [k for k in ROLES.get(_role_of(p.model), ()) if k != p.model] for p in e.pieces}
-    if not any(options.values()):
-        return None
-    pieces = []
+    pieces, changed = [], False
     for p in e.pieces:
-        alt = options[p.model]
-        key = alt[int(rng.integers(len(alt)))] if alt else p.model
+        carries = any(q is not p and abs(q.z - p.top) < 0.02 for q in e.pieces)
+        fits = [] if carries else [k for k in ROLES.get(_role_of(p.model), ()) if k != p.model and _fits(assets.model(k), p)]
+        if not fits:
+            pieces.append(p)
+            continue
+        key = fits[int(rng.integers(len(fits)))]
         m = assets.model(key)
         pieces.append(Piece(key, p.x, p.y, p.z, p.yaw, (m.width, m.depth, m.height), p.materials))
-    return Element(e.id, e.region, e.kind, e.boxes, e.movable, tuple(pieces))
+        changed = True
+    return Element(e.id, e.region, e.kind, e.boxes, e.movable, tuple(pieces)) if changed else None
+
+
+def _fits(model, p: Piece, slack: float = 0.02) -> bool:
+    """Whether a catalog model's box fits inside a placed piece's (a few cm of slack)."""
+    w, d, h = p.size
+    return model.width <= w + slack and model.depth <= d + slack and model.height <= h + slack
 
 
 @lru_cache(maxsize=1024)
@@ -282,6 +313,7 @@ def build_catalog_world(recipe: SceneRecipe) -> World:  # long: the build's step
     for i, twin in enumerate(recipe.twins):
         _check_twin(twin, i, plan, recipe)
         _twin(twin, i, plan, elements, rmats, finish, recipe, assets)
+        _unblock_windows(next(r for r in rooms if r.region.id == twin.target), elements[twin.target])
     check_unmapped(plan, recipe)
     openings = [o for room in rooms for o in room.windows]
     materials = dict(finish.surfaces)

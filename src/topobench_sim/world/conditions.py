@@ -76,17 +76,20 @@ def apply_condition(elements: tuple[Element, ...], condition: Condition, regions
     """Elements as this condition shows them: some shifted along their wall, clutter added; in a
     catalog world (`world` given) clutter is small catalog models and people stand beside the route."""
     rng = np.random.default_rng([condition.seed, 7])
-    out = []
-    for e in elements:
+    by_id = {r.id: r for r in regions}
+    out = list(elements)
+    for i, e in enumerate(elements):
         if e.movable and condition.moved > 0 and rng.random() < condition.moved:
             yaw = e.yaw
             shift = float(rng.uniform(0.2, 0.4)) * (1 if rng.random() < 0.5 else -1)
-            e = e.moved(shift * math.cos(yaw), shift * math.sin(yaw))
-        out.append(e)
+            moved = e.moved(shift * math.cos(yaw), shift * math.sin(yaw))
+            others = _footprints(out[:i] + out[i + 1:])
+            if _stays_clear(moved, by_id.get(e.region), others, route_xy):
+                out[i] = moved
     catalog = world is not None and world.recipe.style == "catalog"
     regions = [r for r in regions if r.width > 2 and r.depth > 2]
     if catalog:
-        out += _catalog_clutter(world, out, condition.clutter, rng, regions)
+        out += _catalog_clutter(world, out, condition.clutter, rng, regions, route_xy)
         out += _people(world, condition.people, np.random.default_rng([condition.seed, 8]), route_xy)
         return tuple(out)
     for i in range(condition.clutter if regions else 0):
@@ -101,18 +104,56 @@ def apply_condition(elements: tuple[Element, ...], condition: Condition, regions
     return tuple(out)
 
 
-def _footprints(elements) -> list[tuple[float, float, float, float]]:
-    rects = []
-    for e in elements:
-        for p in e.pieces:
-            if p.z < 1.0:
-                fp = p.footprint()
-                rects.append((*fp.min(axis=0), *fp.max(axis=0)))
-    return rects
+Rect = tuple[float, float, float, float]
+ROUTE_CLEAR = 0.45  # metres from the route's keyframes kept free of moved objects and clutter
 
 
-def _catalog_clutter(world, elements, n: int, rng: np.random.Generator, regions) -> list[Element]:
-    """Small catalog models on the floor near walls, clear of the furniture."""
+def _rects(e: Element, floor: bool = True) -> list[Rect]:
+    """Bounding rectangles (x0, y0, x1, y1) of an element's parts: those that stand on the floor
+    (below 1 m), or all of them."""
+    parts = [(p.footprint(), p.z) for p in e.pieces] + [(b.footprint(), b.center[2] - b.size[2] / 2) for b in e.boxes]
+    return [(*fp.min(axis=0), *fp.max(axis=0)) for fp, z in parts if z < 1.0 or not floor]
+
+
+def _footprints(elements) -> list[Rect]:
+    return [r for e in elements for r in _rects(e)]
+
+
+def _overlaps(a: Rect, b: Rect) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _near_route(rect: Rect, route_xy: np.ndarray | None, clear: float = ROUTE_CLEAR) -> bool:
+    """Whether a rectangle comes within `clear` of any keyframe of the route."""
+    if route_xy is None or not len(route_xy):
+        return False
+    dx = np.maximum(np.maximum(rect[0] - route_xy[:, 0], route_xy[:, 0] - rect[2]), 0.0)
+    dy = np.maximum(np.maximum(rect[1] - route_xy[:, 1], route_xy[:, 1] - rect[3]), 0.0)
+    return bool(np.min(np.hypot(dx, dy)) < clear)
+
+
+def _stays_clear(e: Element, region, others: list[Rect], route_xy: np.ndarray | None) -> bool:
+    """Whether a moved element stays inside its room, off everything else on the floor and off
+    the route: a condition moves a chair along its wall, never through a wall or into the robot."""
+    for rect in _rects(e, floor=False):
+        if region is not None and (rect[0] < region.x0 - 1e-6 or rect[2] > region.x1 + 1e-6
+                                   or rect[1] < region.y0 - 1e-6 or rect[3] > region.y1 + 1e-6):
+            return False
+    return not any(any(_overlaps(rect, t) for t in others) or _near_route(rect, route_xy) for rect in _rects(e))
+
+
+def _walkable(world, rect: Rect) -> bool:
+    """Whether the centre of a rectangle is on the world's walkable floor."""
+    from topobench_sim.world.layouts import RES
+
+    r, c = int((rect[1] + rect[3]) / 2 / RES), int((rect[0] + rect[2]) / 2 / RES)
+    return 0 <= r < world.free.shape[0] and 0 <= c < world.free.shape[1] and bool(world.free[r, c])
+
+
+def _catalog_clutter(world, elements, n: int, rng: np.random.Generator, regions,
+                     route_xy: np.ndarray | None = None) -> list[Element]:
+    """Small catalog models on the floor near walls, clear of the furniture, on walkable floor and
+    off the route."""
     from topobench_sim.assets import load_assets
     from topobench_sim.world.finish import ROLES
 
@@ -129,7 +170,7 @@ def _catalog_clutter(world, elements, n: int, rng: np.random.Generator, regions)
             piece = Piece(key, x, y, 0.0, float(rng.uniform(0, 2 * math.pi)), (m.width, m.depth, m.height))
             fp = piece.footprint()
             box = (*fp.min(axis=0), *fp.max(axis=0))
-            if any(box[0] < t[2] and t[0] < box[2] and box[1] < t[3] and t[1] < box[3] for t in taken):
+            if any(_overlaps(box, t) for t in taken) or _near_route(box, route_xy) or not _walkable(world, box):
                 continue
             taken.append(box)
             out.append(Element(f"{r.id}/clutter-{i}", r.id, "clutter", (), True, (piece,)))

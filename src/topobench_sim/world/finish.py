@@ -32,7 +32,8 @@ ROLES: dict[str, tuple[str, ...]] = {
     "desk": (f"{CCBY}simpleDesk", f"{SC}wooden_office_pear_table_rect", f"{CC0}lbDesk"),
     "computer": (f"{SC}apple_pc", f"{CCBY}laptop", f"{ET}laptop"),
     "filing": (f"{KL}filing-cabinet",),
-    "bookcase": (f"{ET}filledBookcase", f"{KL}full-bookcase", f"{ET}bookcase", f"{KL}utility-shelving"),
+    # (not KatorLegaz's utility-shelving: its thin shelves keep their shape only with 27k faces)
+    "bookcase": (f"{ET}filledBookcase", f"{KL}full-bookcase", f"{ET}bookcase"),
     "locker": (f"{ET}wardrobe",),
     "whiteboard": (f"{CC0}whiteBoard",),
     "water-cooler": (f"{SC}water_cooler",),

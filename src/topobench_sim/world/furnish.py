@@ -21,6 +21,7 @@ from topobench_sim.world.pieces import Piece
 CORE = 0.45  # half-size of the free square kept around a region's centre (routes run through it)
 PATH = 0.65  # half-width of the free strip from each door to the centre
 WINDOW_EVERY = 2.8  # metres of outer wall per window
+SILL = 0.3  # depth in front of a window kept clear at its height (the frame, the sill, the glass seen)
 Rect = tuple[float, float, float, float]
 
 
@@ -57,6 +58,20 @@ class Room:
         if x0 < r.x0 - 1e-6 or x1 > r.x1 + 1e-6 or y0 < r.y0 - 1e-6 or y1 > r.y1 + 1e-6:
             return False
         return not any(x0 < t[2] and t[0] < x1 and y0 < t[3] and t[1] < y1 for t in self.taken)
+
+    def meets_window(self, poly: np.ndarray, z0: float, z1: float) -> bool:
+        """Whether a box (footprint, heights z0–z1) reaches into the space in front of a window on
+        any wall — the one it stands against or, near a corner, the next."""
+        r = self.region
+        (x0, y0), (x1, y1) = poly.min(axis=0), poly.max(axis=0)
+        for o in self.windows:
+            if not (z0 < o.top and o.bottom < z1):
+                continue
+            zone = {"S": (o.lo, r.y0 - 1.0, o.hi, r.y0 + SILL), "N": (o.lo, r.y1 - SILL, o.hi, r.y1 + 1.0),
+                    "W": (r.x0 - 1.0, o.lo, r.x0 + SILL, o.hi), "E": (r.x1 - SILL, o.lo, r.x1 + 1.0, o.hi)}[o.side]
+            if x0 < zone[2] and zone[0] < x1 and y0 < zone[3] and zone[1] < y1:
+                return True
+        return False
 
     def take(self, poly: np.ndarray) -> None:
         """Mark a footprint's bounding rectangle as taken."""
@@ -174,9 +189,13 @@ class Furnisher:
         n = inward(yaw)
         piece = Piece(key, x + offset * n[0], y + offset * n[1], z, yaw, (w, d, h), materials)
         poly = piece.footprint()
-        if z < 1.0 and check and not self.room.free(poly):
+        if check and (z < 1.0 and not self.room.free(poly) or self.room.meets_window(poly, z, z + h)):
             return None
         return piece
+
+    def clear(self, piece: Piece) -> bool:
+        """Whether a piece standing on another (a computer on a desk) keeps out of the windows."""
+        return not self.room.meets_window(piece.footprint(), piece.z, piece.top)
 
     def commit(self, piece: Piece, side: str | None = None) -> Piece:
         """Take a placed piece's floor (below 1 m) or wall span (above)."""
@@ -213,7 +232,8 @@ class Furnisher:
         """A model with its back-centre at (x, y), or None where its footprint is not free."""
         w, d, h = self.size(key)
         piece = Piece(key, x, y, self.assets.model(key).elevation, yaw, (w, d, h), materials)
-        return piece if self.room.free(piece.footprint()) else None
+        poly = piece.footprint()
+        return piece if self.room.free(poly) and not self.room.meets_window(poly, piece.z, piece.top) else None
 
 
 Programme = Callable[[Furnisher], None]

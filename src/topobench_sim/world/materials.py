@@ -50,7 +50,10 @@ def _library_image(path: str, sha256: str, image: str) -> np.ndarray:
     lib = read_library(path, sha256)
     img = cv2.imdecode(np.frombuffer(lib.read(image), np.uint8), cv2.IMREAD_COLOR)
     if img is None:
-        return np.full((SIZE, SIZE, 3), 200, np.uint8)
+        from topobench_sim.errors import InputError
+
+        raise InputError(f"{path}:{image}", "the texture image does not decode",
+                         "reinstall the libraries: topobench assets install --force")
     area = cv2.INTER_AREA if min(img.shape[:2]) >= SIZE else cv2.INTER_CUBIC
     return np.ascontiguousarray(cv2.resize(img, (SIZE, SIZE), interpolation=area)[:, :, ::-1])
 

@@ -57,7 +57,9 @@ def desk_set(f: Furnisher, sides: str | None = None, computer: float = 0.8) -> b
             continue
         pieces = [f.commit(p, side), f.commit(c)]
         if f.rng.random() < computer:
-            pieces.append(_on_top(f.key("computer"), f, p, float(f.rng.uniform(-0.25, 0.25)) * dw))
+            pc = _on_top(f.key("computer"), f, p, float(f.rng.uniform(-0.25, 0.25)) * dw)
+            if f.clear(pc):
+                pieces.append(pc)
         f.add("desk", pieces)
         return True
     return False
