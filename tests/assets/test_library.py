@@ -92,6 +92,50 @@ def test_a_model_is_stretched_to_its_catalog_size_and_faces_plus_y(fixture_asset
     assert [p.material.name for p in wm.parts] == ["body"]  # the pane left out
 
 
+def test_a_model_faces_its_front_and_is_not_mirrored(tmp_path):
+    # A wedge in Sweet Home 3D's frame (x right, y up, front towards +z): tall at the front, with a
+    # knob on the front at +x, on the right of someone facing it. In the item frame the front faces
+    # +y, so someone facing it looks along −y and has −x on their right: the knob must land at −x.
+    obj = b"""mtllib w.mtl
+v 0 0 0
+v 1 0 0
+v 1 0.2 0
+v 0 0.2 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+v 0 1 1
+usemtl body
+f 1 2 3 4
+f 5 6 7 8
+f 1 2 6 5
+f 4 3 7 8
+f 1 4 8 5
+f 2 3 7 6
+v 0.9 0.5 1.0
+v 1.0 0.5 1.0
+v 1.0 0.6 1.0
+usemtl knob
+f 9 10 11
+"""
+    props = ("id=W\nname=Wedges\nlicense=CC0\nid#1=wedge\nname#1=Wedge\ncategory#1=Office\nmodel#1=/w/w.obj\n"
+             "width#1=100\ndepth#1=50\nheight#1=80\n").encode()
+    lib_path = tmp_path / "Wedges.sh3f"
+    lib_path.write_bytes(zip_bytes({"PluginFurnitureCatalog.properties": props, "w/w.obj": obj,
+                                    "w/w.mtl": b"newmtl body\nKd 0.5 0.5 0.5\nnewmtl knob\nKd 1 0 0\n"}))
+    lib = read_library(lib_path)
+    mesh = build_model_mesh(lib, lib.models["wedge"])
+    body = next(p for p in mesh.parts if p.material.name == "body")
+    knob = next(p for p in mesh.parts if p.material.name == "knob")
+    assert mesh.size == pytest.approx((1.0, 0.5, 0.8))
+    tall = body.positions[body.positions[:, 2] > 0.7]
+    assert tall[:, 1].min() == pytest.approx(0.5)  # the tall edge is the front: depth 0.5, item +y
+    assert (knob.positions[:, 0] < -0.35).all() and (knob.positions[:, 1] > 0.45).all()
+    tri = knob.positions[knob.faces[0]]
+    normal = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+    assert normal[1] > 0  # a proper rotation: the knob's face, wound towards the front, still faces it
+
+
 def test_heavy_models_are_simplified_to_their_budget():
     from topobench_sim.assets.library import CatalogModel
     from topobench_sim.assets.models import _budget

@@ -166,6 +166,35 @@ def test_a_world_with_assets_renders_identically_twice_and_differs_by_seed(fixtu
     assert any(x.tobytes() != y.tobytes() for x, y in zip(first, other))
 
 
+@pytest.mark.parametrize("lens", ["pinhole", "fisheye"])
+def test_culling_hides_only_what_no_view_could_see(fixture_assets, lens):
+    from dataclasses import replace
+
+    from topobench_sim.render import camera_model
+    from topobench_sim.render.lens import Lens
+    from topobench_sim.render.pyrender_backend import PyrenderRenderer
+
+    class Everything(PyrenderRenderer):
+        def _cull(self, *args) -> None:  # the reference: every chunk drawn in every view
+            for _, node in self.chunks:
+                node.mesh.is_visible = True
+
+    world = build_world(_recipe())
+    spec = world.recipe.camera if lens == "pinhole" else replace(world.recipe.camera, lens=Lens("fisheye", 185, circle=1.1))
+    cam = camera_model(spec)
+    poses = np.array([[x, y, 1.3, yaw] for x, y in ((3.0, 6.0), (12.0, 6.0), (20.0, 3.0)) for yaw in (0.0, 2.0, -2.5)])
+    culled = PyrenderRenderer(world, Condition("day"), cam)
+    assert len(culled.chunks) > 1
+    hidden = 0
+    for x, y, z, yaw in poses:
+        for view in culled.views:
+            culled._cull(x, y, z, yaw, view)
+            hidden += sum(not node.mesh.is_visible for _, node in culled.chunks)
+    assert hidden > 0  # culling does leave chunks out
+    for a, b in zip(culled.render(poses), Everything(world, Condition("day"), cam).render(poses)):
+        assert np.array_equal(a, b)
+
+
 def _box_gap(a: np.ndarray, b: np.ndarray) -> float:
     """Distance between the bounding rectangles of two footprints (0 where they meet)."""
     dx = max(a[:, 0].min() - b[:, 0].max(), b[:, 0].min() - a[:, 0].max(), 0.0)

@@ -20,7 +20,7 @@ from topobench_sim.world.pieces import Piece
 from topobench_sim.world.programmes import PROGRAMMES, STRIP_KINDS
 from topobench_sim.world.recipe import SceneRecipe, TwinSpec
 from topobench_sim.world.record import World
-from topobench_sim.world.structure import check_unmapped, keep_connected, slabs, twin_transform, wall_sides, walls
+from topobench_sim.world.structure import beyond, check_unmapped, keep_connected, slabs, twin_transform, wall_sides, walls
 
 LIGHT_SPACING = 2.6  # metres between ceiling lights
 OUTDOOR = ("sky", "ground")
@@ -60,12 +60,7 @@ def model_material(library: str, part) -> ImageMaterial | ColourMaterial:
 
 def _outer_sides(plan: FloorPlan, index: int) -> str:
     """Sides of a region with no region beyond them: outer walls, where windows go."""
-    r = plan.regions[index]
-    lab = np.pad(plan.labels(), 1, constant_values=-1)
-    y0, y1 = int(round(r.y0 / RES)) + 1, int(round(r.y1 / RES)) + 1
-    x0, x1 = int(round(r.x0 / RES)) + 1, int(round(r.x1 / RES)) + 1
-    beyond = {"N": lab[y1, x0:x1], "S": lab[y0 - 1, x0:x1], "E": lab[y0:y1, x1], "W": lab[y0:y1, x0 - 1]}
-    return "".join(s for s in "NSEW" if (beyond[s] < 0).all())
+    return "".join(side for side, cells in beyond(plan, index).items() if (cells < 0).all())
 
 
 def _windows(room: Room, outer: str, finish: Finish, assets) -> list[Opening]:

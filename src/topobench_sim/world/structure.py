@@ -21,15 +21,21 @@ from topobench_sim.world.recipe import SceneRecipe
 WALL_T = 0.05
 
 
-def wall_sides(plan: FloorPlan, index: int) -> str:
-    """The sides of a region that are walls: on the plan's edge or next to a region of another group."""
+def beyond(plan: FloorPlan, index: int) -> dict[str, np.ndarray]:
+    """The region labels of the grid cells just outside each side (N, S, E, W) of a region; −1
+    where that is outside the plan."""
     r = plan.regions[index]
     lab = np.pad(plan.labels(), 1, constant_values=-1)
     y0, y1 = int(round(r.y0 / RES)) + 1, int(round(r.y1 / RES)) + 1
     x0, x1 = int(round(r.x0 / RES)) + 1, int(round(r.x1 / RES)) + 1
-    outside = {"N": lab[y1, x0:x1], "S": lab[y0 - 1, x0:x1], "E": lab[y0:y1, x1], "W": lab[y0:y1, x0 - 1]}
+    return {"N": lab[y1, x0:x1], "S": lab[y0 - 1, x0:x1], "E": lab[y0:y1, x1], "W": lab[y0:y1, x0 - 1]}
+
+
+def wall_sides(plan: FloorPlan, index: int) -> str:
+    """The sides of a region that are walls: on the plan's edge or next to a region of another group."""
+    r = plan.regions[index]
     out = ""
-    for side, cells in outside.items():
+    for side, cells in beyond(plan, index).items():
         neighbours = [c for c in cells if c >= 0 and (not r.group or plan.regions[c].group != r.group)]
         if (cells < 0).all() or len(neighbours) == len(cells):
             out += side
