@@ -1,6 +1,6 @@
 # The full synthetic benchmark: 629 cases in the proportions of the paper's Table II
 # (51 A+P, 384 P.O., 194 A.O.) from 28 worlds a round (four scenes, seven world seeds each; the
-# shipped run takes two rounds), both variants, three test conditions cycled over the worlds.
+# shipped run takes three rounds), both variants, three test conditions cycled over the worlds.
 #   topobench generate topobench-sim --out SPLIT --jobs 2
 # Measured run time and the manifest to verify against: docs/results.md.
 name: topobench-sim

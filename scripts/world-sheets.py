@@ -66,8 +66,9 @@ def compose(out: Path, docs: Path) -> None:
             strip = cv2.imread(str(out / f"{name}-{label}.png"))
             if strip is not None:
                 rows.append(_label(strip, f"{name} {text}"))
-        cv2.imwrite(str(docs / f"worlds-{name}.png"), np.concatenate(rows, axis=0))
-        print(f"{name}: sheet → {docs / f'worlds-{name}.png'}")
+        target = docs / f"worlds-{name}.jpg"  # JPEG: photographs and renders, a quarter of a PNG's bytes
+        cv2.imwrite(str(target), np.concatenate(rows, axis=0), [cv2.IMWRITE_JPEG_QUALITY, 90])
+        print(f"{name}: sheet → {target}")
 
 
 def main() -> None:

@@ -254,3 +254,13 @@ def test_moved_objects_and_clutter_keep_to_their_rooms_and_off_the_route(world):
     for e in clutter:
         x, y = e.pieces[0].footprint().mean(axis=0)
         assert world.free[int(y / RES), int(x / RES)], e.id
+
+
+def test_an_export_has_the_triangles_the_renderer_draws_without_baking_them(world):
+    from topobench_sim.render.surfaces import geometry, surfaces
+
+    drawn = surfaces(world, Condition("day")).batches
+    exported = geometry(world, Condition("day"))
+    assert sorted(drawn) == sorted(exported)
+    for name, b in drawn.items():
+        assert np.array_equal(b.positions, exported[name].positions) and np.array_equal(b.faces, exported[name].faces)

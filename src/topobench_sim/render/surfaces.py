@@ -63,9 +63,10 @@ class Surfaces:
         return out
 
 
-def _catalog(world: World, condition: Condition, route_xy) -> Surfaces:
+def _catalog_parts(world: World, condition: Condition, route_xy) -> tuple[dict, dict, dict]:
+    """A catalog world's triangles under a condition, in the three groups light treats apart: what
+    the bake lights, the glowing light fittings, the sky and ground outside."""
     from topobench_sim.assets import load_assets
-    from topobench_sim.render.bake import bake_terms, emissive_colours, outdoor_colours, vertex_colours
 
     assets = load_assets()
     elements = apply_condition(world.elements, condition, world.plan.regions, "clutter", world, route_xy)
@@ -74,8 +75,22 @@ def _catalog(world: World, condition: Condition, route_xy) -> Surfaces:
     outdoor = [b for b in world.structure if b.material in world.outdoor]
     indoor = [b for b in world.structure if b.material not in world.outdoor] + [b for e in rest for b in e.boxes]
     lit = merge(box_batches(indoor, SUBDIVIDE), piece_batches(assets, [p for e in rest for p in e.pieces]))
-    fittings = piece_batches(assets, [p for e in lights for p in e.pieces])
-    sky = box_batches(outdoor)
+    return lit, piece_batches(assets, [p for e in lights for p in e.pieces]), box_batches(outdoor)
+
+
+def geometry(world: World, condition: Condition | None = None) -> dict[str, MeshBatch]:
+    """The triangles a renderer draws of a world under a condition (default the plain day),
+    without baking light: what an export needs."""
+    condition = condition or Condition()
+    if world.recipe.style == "catalog":
+        return merge(*_catalog_parts(world, condition, None))
+    return box_batches(world.boxes(apply_condition(world.elements, condition, world.plan.regions, "clutter")))
+
+
+def _catalog(world: World, condition: Condition, route_xy) -> Surfaces:
+    from topobench_sim.render.bake import bake_terms, emissive_colours, outdoor_colours, vertex_colours
+
+    lit, fittings, sky = _catalog_parts(world, condition, route_xy)
     light = condition.resolved_lighting()
     colours = vertex_colours(bake_terms(lit, list(lit.values()), np.array(world.lights), light), light, condition.intensity)
     glow = np.minimum(np.array(light.lamp_colour) * 1.6 * condition.intensity, 1.6)
@@ -92,7 +107,8 @@ def surfaces(world: World, condition: Condition, route_xy: np.ndarray | None = N
     """The world's surfaces under `condition` (people, if the condition has them, stand beside
     `route_xy`; clutter and moved objects keep off it). The last few are kept: another traversal
     of the same world, condition and route bakes nothing."""
-    by_route = world.recipe.style == "catalog" and (condition.people or condition.clutter or condition.moved)  # these keep off the route
+    # people stand beside the route; moved objects and clutter keep off it
+    by_route = world.recipe.style == "catalog" and (condition.people or condition.clutter or condition.moved)
     route_key = np.asarray(route_xy).tobytes() if route_xy is not None and by_route else b""
     key = (id(world), condition, route_key)
     if key in _KEPT and _KEPT[key][0] is world:
@@ -101,8 +117,7 @@ def surfaces(world: World, condition: Condition, route_xy: np.ndarray | None = N
     if world.recipe.style == "catalog":
         out = _catalog(world, condition, route_xy)
     else:
-        elements = apply_condition(world.elements, condition, world.plan.regions, "clutter")
-        out = Surfaces(box_batches(world.boxes(elements)), None)
+        out = Surfaces(geometry(world, condition), None)
     _KEPT[key] = (world, out)
     while len(_KEPT) > 2:
         _KEPT.popitem(last=False)

@@ -21,13 +21,12 @@ def export_glb(world: World, path: Path, condition: Condition | None = None) -> 
     import trimesh
     from PIL import Image
 
-    from topobench_sim.render.surfaces import surfaces
+    from topobench_sim.render.surfaces import geometry
     from topobench_sim.world.materials import material_images
 
-    surf = surfaces(world, condition or Condition())
     images = material_images(world)
     scene = trimesh.Scene()
-    for name, batch in surf.batches.items():
+    for name, batch in geometry(world, condition).items():
         if name in world.outdoor:
             continue  # the sky and ground around the building are the importer's to draw
         material = trimesh.visual.material.PBRMaterial(
