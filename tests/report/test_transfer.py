@@ -134,6 +134,8 @@ def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(run
     assert r.returncode == 0, r.stderr
     page = (runs / "report" / "index.html").read_text()
     assert "<h2>Transfer: run-a → run-b</h2>" in page and "share agreeing" in page
+    table = (runs / "report" / "table.md").read_text()  # each run's own test cases (B lacks revisit-26)
+    assert "Test cases: run-a A+P 6, P.O. 8, A.O. 6; run-b A+P 6, P.O. 6, A.O. 6." in table
     assert json.loads((runs / "report" / "transfer.json").read_text())["summary"]["own"]["bla_max"]["agreement"]["share"] == 0.5
     # Headless Chromium: no console error or failed request, every image decodes, every link resolves.
     check = check_page(runs / "report" / "index.html", runs / "page.png", 1280, 900)

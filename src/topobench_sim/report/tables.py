@@ -103,14 +103,19 @@ def table_ii_markdown(mappers: dict) -> str:
             flag = "" if op.get("in_tolerance") in (None, True) else "*"
             row += _cells(op.get("test")) + ["—" if tau is None else f"{tau:.3g}{flag}"]
         rows.append(row)
-    n, why = {t: 0 for t in CASE_TYPES}, ""
-    for doc in mappers.values():
+    counts, why = {}, ""  # test cases per run ("gm@run-a": run-a), in the order the runs come
+    for name, doc in mappers.items():
         sweep = doc.get("sweep") or []
         if sweep:
-            n = {t: sweep[0]["test"]["types"][t]["n"] for t in CASE_TYPES}
+            run = name.split("@", 1)[1] if "@" in name else ""
+            counts.setdefault(run, ", ".join(f"{t} {sweep[0]['test']['types'][t]['n']}" for t in CASE_TYPES))
         notes = {op.get("note") for op in doc["operating_points"].values() if op and op.get("tau") is None}
         why = why or next((x for x in notes if x), "")
-    note = ("\n\nTest cases: " + ", ".join(f"{t} {n[t]}" for t in CASE_TYPES) +
+    if len(set(counts.values())) > 1:
+        cases = "; ".join(f"{run} {text}" for run, text in counts.items())
+    else:
+        cases = next(iter(counts.values()), ", ".join(f"{t} 0" for t in CASE_TYPES))
+    note = ("\n\nTest cases: " + cases +
             ". Operating points chosen on validation cases; * = no threshold within 0.03 of ρ (fallback)."
             + (f" Undefined operating points (—): {why}." if why else "") + "\n")
     return _md(header, rows) + note
