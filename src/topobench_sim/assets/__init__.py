@@ -20,20 +20,18 @@ class Assets:
 
     def model(self, key: str) -> CatalogModel:
         """A catalog model by key."""
-        lib, _, ident = key.partition(":")
-        try:
-            return self.libraries[lib].models[ident]
-        except KeyError:
-            raise InputError(key, "no such model in the installed asset libraries",
-                             "topobench assets list shows what is installed") from None
+        return self._find(key, "models", "model")
 
     def texture(self, key: str) -> CatalogTexture:
         """A catalog texture by key."""
+        return self._find(key, "textures", "texture")
+
+    def _find(self, key: str, field: str, kind: str):
         lib, _, ident = key.partition(":")
         try:
-            return self.libraries[lib].textures[ident]
+            return getattr(self.libraries[lib], field)[ident]
         except KeyError:
-            raise InputError(key, "no such texture in the installed asset libraries",
+            raise InputError(key, f"no such {kind} in the installed asset libraries",
                              "topobench assets list shows what is installed") from None
 
     def models(self) -> list[CatalogModel]:

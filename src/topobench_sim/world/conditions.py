@@ -78,14 +78,15 @@ def apply_condition(elements: tuple[Element, ...], condition: Condition, regions
     rng = np.random.default_rng([condition.seed, 7])
     by_id = {r.id: r for r in regions}
     out = list(elements)
+    floor = [_rects(e) for e in out]  # each element's floor rectangles, as it stands now
     for i, e in enumerate(elements):
         if e.movable and condition.moved > 0 and rng.random() < condition.moved:
             yaw = e.yaw
             shift = float(rng.uniform(0.2, 0.4)) * (1 if rng.random() < 0.5 else -1)
             moved = e.moved(shift * math.cos(yaw), shift * math.sin(yaw))
-            others = _footprints(out[:i] + out[i + 1:])
+            others = [r for j, rects in enumerate(floor) if j != i for r in rects]
             if _stays_clear(moved, by_id.get(e.region), others, route_xy):
-                out[i] = moved
+                out[i], floor[i] = moved, _rects(moved)
     catalog = world is not None and world.recipe.style == "catalog"
     regions = [r for r in regions if r.width > 2 and r.depth > 2]
     if catalog:
