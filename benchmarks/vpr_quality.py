@@ -1,14 +1,18 @@
 """Which VPR model should type splits and which should map? Recall on a real corridor pair,
-cross-model agreement, the score scale on rendered training worlds, and cost, for each model
-and each whitening (raw; PCA on the corridor's map traversal; PCA and supervised whitening
-fitted on rendered training worlds).
+cross-model agreement, the score scale on rendered worlds and on the real corridor, and cost, for
+each model and each way of fitting it: the ImageNet models raw, PCA-whitened on the corridor's map
+traversal, and PCA- or supervised-whitened on rendered training worlds; the AnyLoc VLAD models
+(DINOv2-S value facets of one block, k centres) with the vocabulary fitted on the evaluated domain's
+map traversal (the corridor's ref; the held-out worlds' day tours) and fitted on rendered training
+worlds (what the generator does), the latter applied to the real corridor too.
 
-Run: .venv/bin/python benchmarks/vpr_quality.py [--work out/vpr-quality] [--models a,b,…] [--shrinkage 0.1]
-Renders and descriptors are cached in --work, so a second run only refits and prints.
+Run: .venv/bin/python benchmarks/vpr_quality.py [--work out/vpr-quality] [--models a,b,…]
+     [--blocks 5,6,7,8,9] [--ks 16,32,64] [--sizes 168x224,224x224] [--seeds 0,1,2]
+Renders and the EfficientNet descriptors are cached in --work; the DINOv2 value facets of every asked
+block are computed in one pass per input size (one graph with one output per block).
 The training worlds are the shipped scenes at seed + 10007 (as generation uses), toured by day,
-at dusk and at night; a second set at seed + 20014 (day and night) is held out: nothing is fitted
-on it. About 3100 renders; the first run took about 40 min on 2 cores shared with other work (DINOv2
-most of it); reruns 1–3 min.
+at dusk and at night; a second set at seed + 20014 (day and night) is held out: nothing but the
+"map" vocabularies (fitted on its day tours) is fitted on it.
 """
 
 from __future__ import annotations
@@ -212,13 +216,174 @@ def evaluate_model(name: str, work: Path, train: Synthetic, heldout: Synthetic, 
                       "held_r1": synthetic_recall(heldout, he),
                       "id": model.id if w is None else f"{model.id}+{w.tag}-{w.digest}"}
     return {"name": name, "rows": rows, "corridor_scores": corridor, "embed_s": embed_s,
-            "pairs": (len(same), len(diff), len(h_same), len(h_diff))}
+            "pairs": (len(same), len(diff), len(h_same), len(h_diff)),
+            "short_map": short_map_dims(ref, query, heldout, x_held, model.id)}
+
+
+SHORT_MAP_DIMS = (4, 8, 12, 16, 24, 32, 48, 64)
+
+
+def short_map_dims(ref: np.ndarray, query: np.ndarray, heldout: Synthetic, x_held: np.ndarray, model_id: str) -> dict:
+    """PCA whitening fitted on a map of 111 frames, to each dimension of SHORT_MAP_DIMS: on the real
+    corridor (fitted on its ref traversal) and on the held-out worlds (fitted on 111 of their day frames,
+    evenly spread): recall and the same / unrelated scores. Which dimension suits 111 frames?"""
+    from topobench_sim.vpr.split_models import spread
+
+    pairs = corridor_pairs(len(query))
+    h_same, h_diff = heldout.pairs()
+    day = np.flatnonzero(heldout.condition == "day")
+    fit_on = x_held[day[spread(len(day), len(ref))]]
+    out = {}
+    for dim in SHORT_MAP_DIMS:
+        w, wh = fit_whitening(ref, dim, model_id), fit_whitening(fit_on, dim, model_id)
+        r, q, he = w.apply(ref), w.apply(query), wh.apply(x_held)
+        sc = np.sum(q[pairs[:, 0]] * r[pairs[:, 1]], axis=1)
+        out[dim] = {"r1_1": recall_at_1(q, r, 1), "corr_same": float(sc[:100].mean()), "corr_diff": float(sc[100:].mean()),
+                    "held_r1": synthetic_recall(heldout, he), "held_same": mean_cos(he, h_same),
+                    "held_diff": mean_cos(he, h_diff)}
+    return out
+
+
+# --- AnyLoc: VLAD over DINOv2-S value facets ------------------------------------------------------
+
+def facet_pass(work: Path, blocks: list[int], size: tuple[int, int], images: dict[str, list[Path]]) -> dict:
+    """Value facets (float16, patch tokens only) of every block in `blocks` for every image list, from one
+    graph with one output per block; cached in `work` per (size, image list)."""
+    import onnxruntime as ort
+
+    from topobench_sim.vpr.dinov2 import INPUT, cut_graph, source_graph, value_facet
+    from topobench_sim.vpr.images import load_rgb
+    from topobench_sim.vpr.onnx_model import OnnxModel, Sidecar
+
+    h, w = size
+    tag = f"{h}x{w}"
+    out: dict = {}
+    todo = {name: paths for name, paths in images.items()
+            if not all((work / "facets" / f"{name}-{tag}-b{b}.npy").is_file() for b in blocks)}
+    if todo:
+        graph = work / "facets" / f"value-{'-'.join(map(str, blocks))}-{tag}.onnx"
+        if not graph.is_file():
+            cut_graph(source_graph(), graph, [value_facet(b) for b in blocks], size)
+        session = ort.InferenceSession(str(graph), providers=["CPUExecutionProvider"])
+        prep = OnnxModel.__new__(OnnxModel)  # only its preprocessing: resize, scale, normalise
+        prep.sidecar = Sidecar("facets", INPUT, value_facet(blocks[0]), "NCHW", size, "bicubic", 255.0,
+                               (0.485, 0.456, 0.406), (0.229, 0.224, 0.225), "none", 3.0, 1, "MIT", "")
+        for name, paths in todo.items():
+            t0 = time.perf_counter()
+            arrays = {b: np.zeros((len(paths), (h // 14) * (w // 14), 384), np.float16) for b in blocks}
+            for a in range(0, len(paths), 8):
+                x = prep.preprocess([load_rgb(q) for q in paths[a:a + 8]])
+                for b, o in zip(blocks, session.run([value_facet(b) for b in blocks], {INPUT: x})):
+                    arrays[b][a:a + 8] = o[:, 1:, :]
+            for b in blocks:
+                np.save(work / "facets" / f"{name}-{tag}-b{b}.npy", arrays[b])
+            print(f"facets {name} {tag}: {len(paths)} images, {time.perf_counter() - t0:.0f} s", flush=True)
+    for name in images:
+        out[name] = {b: np.load(work / "facets" / f"{name}-{tag}-b{b}.npy", mmap_mode="r") for b in blocks}
+    return out
+
+
+def _vlad_all(facets: np.ndarray, vocab) -> np.ndarray:
+    from topobench_sim.vpr.vlad import vlad
+
+    return np.concatenate([vlad(np.asarray(facets[a:a + 64], np.float32), vocab) for a in range(0, len(facets), 64)])
+
+
+def _vocab(facets: np.ndarray, k: int, seed: int):
+    from topobench_sim.vpr.vlad import fit_vocabulary
+
+    return fit_vocabulary(np.asarray(facets, np.float32).reshape(-1, facets.shape[2]), k, seed=seed)
+
+
+def evaluate_vlad(facets: dict, block: int, size: str, k: int, seed: int, heldout: Synthetic) -> dict:
+    """Every figure of one VLAD configuration and vocabulary seed: vocabulary fitted on the evaluated
+    domain's map traversal (`map`), and on the rendered training worlds (`syn`, applied to both)."""
+    f = {name: part[block] for name, part in facets.items()}
+    pairs = corridor_pairs(111)
+    h_same, h_diff = heldout.pairs()
+    vocab = {"map": (_vocab(f["corridor-ref"], k, seed), _vocab(f["heldout-day"], k, seed)),
+             "syn": (_vocab(f["train-day"], k, seed),) * 2}
+    rows, corridor = {}, {}
+    for kind, (v_real, v_syn) in vocab.items():
+        r, q, he = _vlad_all(f["corridor-ref"], v_real), _vlad_all(f["corridor-query"], v_real), _vlad_all(f["heldout"], v_syn)
+        sc = np.sum(q[pairs[:, 0]] * r[pairs[:, 1]], axis=1)
+        corridor[kind] = sc
+        rows[kind] = {"r1_1": recall_at_1(q, r, 1), "r1_2": recall_at_1(q, r, 2), "corr_same": float(sc[:100].mean()),
+                      "corr_diff": float(sc[100:].mean()), "held_same": mean_cos(he, h_same),
+                      "held_diff": mean_cos(he, h_diff), "held_r1": synthetic_recall(heldout, he),
+                      "recognised": recognised_share(q, r, 0.35)}
+    return {"name": f"vlad b{block} {size} k{k}", "block": block, "size": size, "k": k, "seed": seed,
+            "rows": rows, "corridor_scores": corridor}
+
+
+def recognised_share(query: np.ndarray, ref: np.ndarray, t2: float) -> float:
+    """Share of corridor queries i whose best ref frame within ±1 (1 m: the ground-truth radius of the
+    mined corridor) scores at least t2: revisits the window kernel would call recognisable."""
+    sim = query @ ref.T
+    idx = np.arange(len(query))
+    best = np.max(np.stack([sim[idx, np.clip(idx + d, 0, len(ref) - 1)] for d in (-1, 0, 1)]), axis=0)
+    return float(np.mean(best >= t2))
+
+
+def vlad_grid(work: Path, train: Synthetic, heldout: Synthetic, blocks: list[int], sizes: list[str], ks: list[int],
+              seeds: list[int]) -> list[dict]:
+    """The VLAD configurations, averaged over vocabulary seeds (k-means++ draws): one result per (block, size, k)."""
+    from topobench_sim.vpr.split_models import VOCABULARY_FRAMES, spread
+
+    day = [d for d in train.dirs if d.name.endswith("-day")]
+    train_day = [q for d in day for q in _paths(d)]
+    held_day = [q for d in heldout.dirs if d.name.endswith("-day") for q in _paths(d)]
+    images = {"corridor-ref": sorted((CORRIDOR / "ref").glob("*.jpg")),
+              "corridor-query": sorted((CORRIDOR / "query").glob("*.jpg")),
+              "train-day": [train_day[i] for i in spread(len(train_day), VOCABULARY_FRAMES)],
+              "heldout-day": [held_day[i] for i in spread(len(held_day), VOCABULARY_FRAMES)],
+              "heldout": [q for d in heldout.dirs for q in _paths(d)]}
+    (work / "facets").mkdir(parents=True, exist_ok=True)
+    results = []
+    for size in sizes:
+        h, w = map(int, size.split("x"))
+        facets = facet_pass(work, blocks, (h, w), images)
+        for b in blocks:
+            for k in ks:
+                runs = [evaluate_vlad(facets, b, size, k, seed, heldout) for seed in seeds]
+                res = runs[0]
+                for kind in res["rows"]:
+                    res["rows"][kind] = {m: float(np.mean([r["rows"][kind][m] for r in runs])) for m in res["rows"][kind]}
+                    res["rows"][kind]["r1_1_sd"] = float(np.std([r["rows"][kind]["r1_1"] for r in runs]))
+                    res["rows"][kind]["held_r1_sd"] = float(np.std([r["rows"][kind]["held_r1"] for r in runs]))
+                results.append(res)
+                _print_vlad(res)
+    return results
+
+
+def _paths(d: Path) -> list[Path]:
+    return [d / f.image for f in read_frames(d / "frames.csv", check_images=False)]
+
+
+def _print_vlad(res: dict) -> None:
+    for kind, r in res["rows"].items():
+        print(f"{res['name']:<22}{kind:<5} corridor R@1 ±1 {r['r1_1']:.2f} (sd {r['r1_1_sd']:.2f}) ±2 {r['r1_2']:.2f} "
+              f"same/diff {r['corr_same']:.2f}/{r['corr_diff']:.2f} recognised@0.35 {r['recognised']:.2f} | held-out "
+              f"R@1 {r['held_r1']:.2f} (sd {r['held_r1_sd']:.2f}) same/diff {r['held_same']:.2f}/{r['held_diff']:.2f}",
+              flush=True)
+
+
+def costed_model(name: str):
+    """A model ready to embed: a VLAD model with a vocabulary fitted on patches of random images (the
+    cost does not depend on where its centres lie), any other as the registry gives it."""
+    from topobench_sim.vpr.vlad import PatchModel, VladModel, fit_vocabulary
+
+    model = get_model(name)
+    if isinstance(model, PatchModel):
+        patches = model.patches(vpr_bench._images(16, (240, 320)))
+        model = VladModel(model, fit_vocabulary(patches.reshape(-1, model.dim), model.vocabulary_k, model.id))
+    return model
 
 
 def images_per_second(names: list[str], rounds: int = 5) -> dict[str, float]:
     """Best of `rounds` interleaved measurements at 320×240, batch 4: other work on the machine
     slows single runs down unevenly, and the best run is the closest to the model's own cost."""
-    models = {n: get_model(n) for n in names}
+    models = {n: costed_model(n) for n in names}
     best = dict.fromkeys(names, 0.0)
     for _ in range(rounds):
         for n, m in models.items():
@@ -248,11 +413,34 @@ def print_tables(results: list[dict]) -> dict:
     return agreements
 
 
+def print_vlad_agreement(effnets: list[dict], vlads: list[dict], typing: str | None) -> dict:
+    """Pearson agreement on the 200 corridor pairs of each VLAD configuration (vocabulary on the map) with
+    the EfficientNets (raw) and with the typing candidate."""
+    cols = [(f"{r['name']} raw", r["corridor_scores"]["raw"]) for r in effnets]
+    typ = next((v for v in vlads if v["name"] == typing), None)
+    if typ is not None:
+        cols.append((typing, typ["corridor_scores"]["map"]))
+    out = {}
+    print(f"\nagreement on 200 corridor pairs (Pearson), VLAD with the vocabulary fitted on the map")
+    print(" " * 26 + "".join(f"{c[:14]:>16}" for c, _ in cols))
+    for v in vlads:
+        row = [float(np.corrcoef(v["corridor_scores"]["map"], sc)[0, 1]) for _, sc in cols]
+        out[v["name"]] = dict(zip([c for c, _ in cols], row))
+        print(f"{v['name']:<26}" + "".join(f"{x:>16.2f}" for x in row))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", type=Path, default=ROOT / "out" / "vpr-quality")
-    ap.add_argument("--models", default=",".join(MODELS))
+    ap.add_argument("--models", default="effnet-lite0-gem,effnet-lite1-gem", help="models measured with whitenings")
     ap.add_argument("--shrinkage", type=float, default=0.1, help="of the supervised whitening's C_S")
+    ap.add_argument("--blocks", default="5,6,7,8,9", help="DINOv2-S blocks whose value facets VLAD aggregates")
+    ap.add_argument("--ks", default="16,32,64", help="vocabulary sizes")
+    ap.add_argument("--sizes", default="168x224", help="input sizes HxW (multiples of 14)")
+    ap.add_argument("--seeds", default="0,1,2", help="k-means++ seeds each VLAD figure is averaged over")
+    ap.add_argument("--typing", default="vlad b7 168x224 k32", help="the VLAD row the agreement is taken against")
+    ap.add_argument("--cost", default="effnet-lite0-gem,dinov2s-vlad", help="registered models whose cost is measured")
     args = ap.parse_args()
     t0 = time.perf_counter()
     train = Synthetic.read(render_worlds(args.work / "train", TRAIN_OFFSET))
@@ -260,7 +448,7 @@ def main() -> None:
     print(f"rendered: {len(train.xy)} training frames, {len(heldout.xy)} held-out frames "
           f"({time.perf_counter() - t0:.0f} s incl. cache)")
     results = []
-    for name in args.models.split(","):
+    for name in [n for n in args.models.split(",") if n]:
         try:
             res = evaluate_model(name, args.work, train, heldout, args.shrinkage)
         except InputError as exc:
@@ -269,11 +457,23 @@ def main() -> None:
         print(f"{name}: {res['embed_s']:.0f} s to embed (0 when cached); pairs same/diff train "
               f"{res['pairs'][0]}/{res['pairs'][1]}, held-out {res['pairs'][2]}/{res['pairs'][3]}")
         results.append(res)
-    for res, rate in zip(results, images_per_second([r["name"] for r in results]).values()):
-        res["img_s"] = rate
-    agreements = print_tables(results)
-    out = {"shrinkage": args.shrinkage, "agreement": agreements, "models": [
-        {k: v for k, v in r.items() if k != "corridor_scores"} for r in results]}
+    vlads = vlad_grid(args.work, train, heldout, [int(b) for b in args.blocks.split(",")], args.sizes.split(","),
+                      [int(k) for k in args.ks.split(",")], [int(x) for x in args.seeds.split(",")])
+    cost = images_per_second([n for n in args.cost.split(",") if n])
+    for res in results:
+        res["img_s"] = cost.get(res["name"], float("nan"))
+    print("\ncost at 320×240, batch 4, best of 5 interleaved rounds: "
+          + ", ".join(f"{n} {r:.1f} img/s" for n, r in cost.items()))
+    agreements = print_tables(results) if results else {}
+    for res in results:
+        print(f"\n{res['name']}: PCA whitening fitted on a map of 111 frames (corridor ref; held-out day frames)")
+        for dim, r in res["short_map"].items():
+            print(f"  dim {dim:>3}: corridor R@1 ±1 {r['r1_1']:.2f} same/diff {r['corr_same']:.2f}/{r['corr_diff']:.2f} | "
+                  f"held-out R@1 {r['held_r1']:.2f} same/diff {r['held_same']:.2f}/{r['held_diff']:.2f}")
+    vlad_agreement = print_vlad_agreement(results, vlads, args.typing)
+    out = {"shrinkage": args.shrinkage, "agreement": agreements, "vlad_agreement": vlad_agreement, "cost": cost,
+           "models": [{k: v for k, v in r.items() if k != "corridor_scores"} for r in results],
+           "vlad": [{k: v for k, v in r.items() if k != "corridor_scores"} for r in vlads]}
     (args.work / "results.json").write_text(json.dumps(out, indent=1))
     print(f"\n{time.perf_counter() - t0:.0f} s in all; {args.work / 'results.json'}")
 

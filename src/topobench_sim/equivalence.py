@@ -22,7 +22,7 @@ from topobench_sim.io.manifest import (Pin, byte_differences, case_record, descr
 from topobench_sim.records import REVISIT_TYPES
 
 IDENTICAL, EQUIVALENT, DIFFERENT = "identical", "equivalent", "different"
-_NUMERIC = ("cases.jsonl", "split.json", "whitening/", "descriptors/", "training/descriptors/")
+_NUMERIC = ("cases.jsonl", "split.json", "whitening/", "vocabulary/", "descriptors/", "training/descriptors/")
 
 
 @dataclass(frozen=True)
@@ -133,16 +133,16 @@ def _descriptor_part(split_dir: Path, pinned: dict, sketches: dict, tol: Toleran
 
 
 def _whitening_part(split_dir: Path, pinned: dict) -> list[str]:
-    from topobench_sim.vpr.whitening import load_whitening
+    """Differences in what the split's models are fitted with (whitening and vocabulary files)."""
+    from topobench_sim.io.manifest import fitted_files
 
     out = []
-    have = {p.relative_to(split_dir).as_posix(): p for p in sorted((split_dir / "whitening").glob("*.npz"))}
+    have = fitted_files(split_dir)
     for rel, want in pinned.items():
         if rel not in have:
             out.append(f"different: {rel} missing")
             continue
-        w = load_whitening(have[rel])
-        got = {"kind": w.kind, "dim": w.dim, "base_id": w.base_id}
+        got = have[rel]
         out += [f"different: {rel} {k} {want[k]} → {got[k]}" for k in want if got.get(k) != want[k]]
     return out + [f"different: {rel} extra" for rel in have if rel not in pinned]
 

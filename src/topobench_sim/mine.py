@@ -110,13 +110,17 @@ def mine_cases(windows: Sequence[Candidate], roles: TestRoles, *, env: str, pref
 
 
 def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DEFAULT_MODEL,
-         whitening: Path | None = None, params: MeasureParams = MeasureParams(), plan: WindowPlan = WindowPlan(),
+         whitening: Path | None = None, vocabulary: Path | None = None, params: MeasureParams = MeasureParams(),
+         plan: WindowPlan = WindowPlan(),
          d: float = 3.0, setting: str = "indoor", name: str | None = None, seed: int = 0, val_share: float = 0.2,
          force: bool = False, progress: bool = True) -> Split:
-    """Mine a split from one map traversal and any number of test traversals; returns what it wrote."""
-    from topobench_sim.vpr import WhitenedModel, get_model, load_whitening
+    """Mine a split from one map traversal and any number of test traversals; returns what it wrote. The
+    typing model is fitted (its whitening or VLAD vocabulary) on the map traversal unless a file fitted
+    on training traversals is given."""
+    from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
-    from topobench_sim.vpr.split_models import whitened_model, whitening_path
+    from topobench_sim.vpr.split_models import fit_path, fitted_model, load_fitted
+    from topobench_sim.vpr.vlad import PatchModel
 
     map_dir = Path(map_dir)
     travs = [read_traversal(p) for p in [map_dir, *test_dirs]]
@@ -128,11 +132,13 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
             shutil.copytree(src, tmp / "traversals" / t.name, copy_function=link_or_copy,
                             ignore=shutil.ignore_patterns("descriptors"))
         base = get_model(model)
-        if whitening is not None:
-            wm = WhitenedModel(base, load_whitening(whitening))
-            wm.whitening.save(whitening_path(tmp, base.id))
+        given = _given_fit(base, whitening, vocabulary)
+        if given is not None:
+            wm = load_fitted(base, given)
+            shutil.copyfile(given, fit_path(tmp, base))
         else:  # no held-out training traversals given: fit on the map (the paper's fallback for real data)
-            wm = whitened_model(base, [tmp / "traversals" / names[0]], 64, whitening_path(tmp, base.id), progress)
+            wm = fitted_model(base, [tmp / "traversals" / names[0]], tmp, dim=map_whitening_dim(len(travs[0].frames)),
+                              progress=progress)
         desc = {t.name: embed_traversal(wm, tmp / "traversals" / t.name, progress=progress) for t in travs}
         tracks = [keyframe_track(t, desc[t.name]) for t in travs]
         env = travs[0].meta.env
@@ -146,10 +152,32 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
         recipe = {"mined_from": [str(map_dir), *map(str, test_dirs)], "keyframe_similarity": KEYFRAME_SIM,
                   "setting": setting, "stride": plan.stride, "intermediate": plan.intermediate,
                   "variants": list(plan.variants), "role_unit": "block",
-                  "whitening": str(whitening) if whitening else "fitted on the map traversal",
+                  ("vocabulary" if isinstance(base, PatchModel) else "whitening"):
+                      str(given) if given is not None else "fitted on the map traversal",
                   "counts": {t: sum(c.type == t for c in mined.cases) for t in CASE_TYPES}}
         split = Split(sp, mined.cases, recipe)
         write_split_files(split, tmp)
         details = {"counts": recipe["counts"], "by_role": role_counts(mined.cases), "validation": list(roles.notes)}
         write_generation_report(tmp, GenerationReport(mined.windows, "block", details=details))
     return split
+
+
+def _given_fit(base, whitening: Path | None, vocabulary: Path | None) -> Path | None:
+    """The fitted file a user gave for the typing model: a vocabulary for a VLAD model, a whitening for
+    any other; the wrong kind is one line."""
+    from topobench_sim.vpr.vlad import PatchModel
+
+    if isinstance(base, PatchModel):
+        if whitening is not None:
+            raise InputError(whitening, f"{base.name} is a VLAD model: it takes a vocabulary, not a whitening",
+                             "pass --vocabulary (topobench vpr vocabulary)")
+        return vocabulary
+    if vocabulary is not None:
+        raise InputError(vocabulary, f"{base.name} takes a whitening, not a vocabulary", "pass --whitening")
+    return whitening
+
+
+def map_whitening_dim(frames: int) -> int:
+    """Dimensions of a whitening fitted on a map of `frames` frames: 64, or fewer for a short map, so
+    that each kept dimension's variance rests on at least four frames (docs/vpr.md: measured)."""
+    return max(2, min(64, frames // 4))

@@ -21,12 +21,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("path", type=Path, help="split folder or traversal folder")
     p.add_argument("--model", default=DEFAULT_MODEL, help="model name (topobench vpr list) or path to an .onnx")
     p.add_argument("--whitening", type=Path, default=None, help="whitening .npz from `topobench vpr whiten`")
+    p.add_argument("--vocabulary", type=Path, default=None, help="a VLAD model's vocabulary .npz from "
+                   "`topobench vpr vocabulary`")
     p.add_argument("--batch", type=int, default=4, help="images per inference batch (4 is fastest on 2 cores)")
 
 
 def run(args: argparse.Namespace) -> int:
     from topobench_sim.vpr.cache import embed_named
 
-    model_id, rows, n, folder = embed_named(args.path, args.model, args.whitening, args.batch, progress=not args.quiet)
+    from topobench_sim.errors import InputError
+
+    if args.whitening is not None and args.vocabulary is not None:
+        raise InputError("--vocabulary", "give a whitening or a vocabulary, not both")
+    model_id, rows, n, folder = embed_named(args.path, args.model, args.whitening or args.vocabulary, args.batch,
+                                            progress=not args.quiet)
     print(f"{model_id}: {rows} descriptors of {n} traversal(s) in {folder}")
     return 0

@@ -28,8 +28,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("tests", type=Path, nargs="+", help="test traversals of the same environment")
     p.add_argument("--out", type=Path, required=True, help="split folder")
     p.add_argument("--model", default=DEFAULT_MODEL, help="reference (typing) VPR model")
-    p.add_argument("--whitening", type=Path, default=None, help="whitening .npz fitted on training traversals "
-                   "(default: fit on the map)")
+    p.add_argument("--vocabulary", type=Path, default=None, help="a VLAD model's vocabulary .npz fitted on training "
+                   "traversals (`topobench vpr vocabulary`; default: fit on the map)")
+    p.add_argument("--whitening", type=Path, default=None, help="another model's whitening .npz fitted on training "
+                   "traversals (`topobench vpr whiten`; default: fit on the map)")
     p.add_argument("--t2", type=float, default=MeasureParams.t2, help="similarity that makes a revisit recognisable (0.35 or 0.5)")
     p.add_argument("--L", type=int, default=MeasureParams.L, help="test keyframes per case")
     p.add_argument("--stride", type=int, default=2, help="keyframes between consecutive test windows")
@@ -48,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if bad:
         raise InputError("--variants", f"unknown variant {bad[0]!r}", f"use {', '.join(VARIANTS)}")
     split = mine(args.map, args.tests, args.out, model=args.model, whitening=args.whitening,
+                 vocabulary=args.vocabulary,
                  params=MeasureParams(L=args.L, t2=args.t2), plan=WindowPlan(stride=args.stride, variants=variants),
                  d=args.d, setting=args.setting, seed=args.seed, force=args.force, progress=not args.quiet)
     from topobench_sim.ambiguity.roles import role_counts

@@ -266,14 +266,14 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     """Generate the split a recipe describes into `out` — calibrated to the reference split `match`
     when given (generate/recipe.py, `matched_recipe`) — and return the achieved-vs-target report."""
     from topobench_sim.vpr import get_model
-    from topobench_sim.vpr.split_models import whitened_model, whitening_path
+    from topobench_sim.vpr.split_models import fitted_model
 
     require("sim", "topobench generate")
     recipe = load_generator(recipe_path)
     base = get_model(recipe.model)
     if match is not None:
         recipe = matched_recipe(recipe, Path(match), match_bands)
-        _check_reference_model(recipe, base.id, Path(match))
+        _check_reference_model(recipe, base, Path(match))
     out = Path(out)
     _prepare_out(out, recipe, force)
     scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
@@ -281,9 +281,10 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     if len(set(names)) != len(names):
         raise InputError(recipe_path, "field 'scenes': two scenes share a name", "give each scene recipe its own name")
 
-    # 1. Whitening, fitted on training worlds (other seeds of the same scenes), never on evaluated traversals.
+    # 1. The typing model's vocabulary (or whitening), fitted on training worlds (other seeds of the same
+    #    scenes), never on evaluated traversals.
     train_dirs = _render_training(recipe, scenes, out, executor, progress)
-    model = whitened_model(base, train_dirs, recipe.whitening_dim, whitening_path(out, base.id), progress)
+    model = fitted_model(base, train_dirs, out, dim=recipe.whitening_dim, progress=progress)
 
     # 2. Rounds of world variants until every (type, role) count is filled.
     want = quotas(recipe)
@@ -312,12 +313,15 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     return _write(recipe, out, pool, model.id)
 
 
-def _check_reference_model(recipe: GeneratorRecipe, base_id: str, reference: Path) -> None:
+def _check_reference_model(recipe: GeneratorRecipe, base, reference: Path) -> None:
     """A split calibrated to a reference must be typed by the reference's model family (the base model and
-    its kind of whitening, PCA here; each split fits its own on traversals it does not evaluate)."""
+    what it is fitted with, a vocabulary or a PCA whitening; each split fits its own on traversals it does
+    not evaluate)."""
     from topobench_sim.io.manifest import model_family
+    from topobench_sim.vpr.vlad import KIND, PatchModel
 
-    ours, theirs = f"{base_id}+pw", model_family(recipe.matched_to["model"])
+    ours = f"{base.id}+{KIND if isinstance(base, PatchModel) else 'pw'}"
+    theirs = model_family(recipe.matched_to["model"])
     if ours != theirs:
         raise InputError(reference, f"typed with {theirs}, the recipe types with {ours}",
                          "mine the reference with the recipe's model (topobench mine --model), or set the recipe's "
@@ -325,14 +329,14 @@ def _check_reference_model(recipe: GeneratorRecipe, base_id: str, reference: Pat
 
 
 def _embed_mapping_model(recipe: GeneratorRecipe, train_dirs: list[Path], out: Path, progress: bool) -> None:
-    """The mapping model (≠ the typing model): whitened on the same training worlds and embedded for every
+    """The mapping model (≠ the typing model): fitted on the same training worlds and embedded for every
     kept traversal, so evaluation reads descriptors and never writes into the split."""
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
-    from topobench_sim.vpr.split_models import whitened_model, whitening_path
+    from topobench_sim.vpr.split_models import fitted_model
 
     base = get_model(recipe.mapping_model)
-    mapping = whitened_model(base, train_dirs, recipe.whitening_dim, whitening_path(out, base.id), progress)
+    mapping = fitted_model(base, train_dirs, out, dim=recipe.whitening_dim, progress=progress)
     for folder in sorted((out / "traversals").iterdir()):
         embed_traversal(mapping, folder, progress=progress)
 

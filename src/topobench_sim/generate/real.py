@@ -91,14 +91,16 @@ def _roles(recipe: RealRecipe, env_of: dict[str, str], tracks: dict, judged: dic
 
 
 def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool = False, progress: bool = True) -> dict:
-    """Import, whiten, mine and write; returns the counts per type and pair."""
+    """Import, fit the typing model on the maps, mine and write; returns the counts per type and pair."""
     from topobench_sim.adapters import formats
     from topobench_sim.ambiguity.mining import WindowPlan
     from topobench_sim.ambiguity.roles import role_counts
     from topobench_sim.mine import keyframe_track, mine_cases, mine_windows
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
-    from topobench_sim.vpr.split_models import whitened_model, whitening_path
+    from topobench_sim.mine import map_whitening_dim
+    from topobench_sim.vpr.split_models import fitted_model
+    from topobench_sim.vpr.vlad import PatchModel
 
     recipe = load_real(recipe_path)
     if data is None:
@@ -120,7 +122,8 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
         travs = {n: read_traversal(tmp / "traversals" / n) for n in names}
         base = get_model(recipe.model)
         maps = sorted({m for m, _ in recipe.pairs})
-        model = whitened_model(base, [tmp / "traversals" / m for m in maps], 64, whitening_path(tmp, base.id), progress)
+        model = fitted_model(base, [tmp / "traversals" / m for m in maps], tmp, progress=progress,
+                             dim=map_whitening_dim(sum(len(travs[m].frames) for m in maps)))
         desc = {n: embed_traversal(model, tmp / "traversals" / n, progress=progress) for n in names}
         tracks = {n: keyframe_track(travs[n], desc[n]) for n in names}
         params = MeasureParams(L=recipe.L, t2=recipe.t2)
@@ -139,7 +142,8 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
                          val_share=recipe.val_share)
         meta = {"source": recipe.source, "setting": recipe.setting, "t2": recipe.t2, "data": str(data),
                 "pairs": [{"map": m, "tests": list(t)} for m, t in recipe.pairs], "counts_per_map": per_pair,
-                "whitening": "fitted on the maps", "role_unit": "block"}
+                ("vocabulary" if isinstance(base, PatchModel) else "whitening"): "fitted on the maps",
+                "role_unit": "block"}
         write_split_files(Split(sp, tuple(cases), meta), tmp)
         details = {**meta, "by_role": role_counts(cases), "validation": list(roles.notes)}
         write_generation_report(tmp, GenerationReport(dict(windows), "block", details=details))

@@ -25,7 +25,7 @@ from topobench_sim.io.fields import Fields, load_json
 MANIFEST_SCHEMA = 1   # a split's own manifest.json, and the first pins (digests only)
 PIN_SCHEMA = 2        # pins with what equivalence needs
 SKETCH_DIM = 4
-_WHITENED = re.compile(r"^(.+\+(?:pw|lw)\d+)-[0-9a-f]{8}$")
+_WHITENED = re.compile(r"^(.+\+(?:pw|lw|vlad)\d+)-[0-9a-f]{8}$")
 _PIN_KEYS = frozenset({"schema_version", "groups", "files", "split", "cases", "descriptors", "whitening"})
 _RECORD_KEYS = {"cases": {"env", "type", "variant", "role", "frames", "gt", "route_to_gt", "s_plus", "s_minus", "ratio",
                           "distractor"},
@@ -63,14 +63,16 @@ def pinned_form(full: dict) -> dict:
 
 
 def model_key(model_id: str) -> str:
-    """A model id without its whitening digest (`…+pw64-aea510d7` → `…+pw64`): the digest hashes a
-    transform fitted on descriptors, so a host whose last bits differ gives it another value."""
+    """A model id without its whitening's or vocabulary's digest (`…+pw64-aea510d7` → `…+pw64`,
+    `…+vlad32-1c0ffee5` → `…+vlad32`): the digest hashes what was fitted on descriptors or patches, so
+    a host whose last bits differ gives it another value."""
     m = _WHITENED.match(model_id)
     return m.group(1) if m else model_id
 
 
 def model_family(model_id: str) -> str:
-    """A model id with its whitening's kind but not its dimension or digest: 'effnet-lite0-gem-57934424+pw'.
+    """A model id with what it is fitted with but not its size or digest: 'effnet-lite0-gem-57934424+pw',
+    'dinov2s-vlad-198644e3+vlad'.
     Splits typed by one family measure on one scale (DESIGN §3), each whitened on its own traversals
     that are not evaluated (to fewer dimensions where those have few frames): what `transfer` and
     `generate --match` require two splits to share."""
@@ -143,10 +145,27 @@ def descriptor_files(split_dir: Path) -> dict[str, tuple[np.ndarray, list[str]]]
     return out
 
 
+def fitted_files(split_dir: Path) -> dict[str, dict]:
+    """What a split's models are fitted with, by relative path: each whitening (`whitening/*.npz`: its kind,
+    dimension and base model) and each VLAD vocabulary (`vocabulary/*.npz`: kind 'vlad', k as its
+    dimension, base model). A pin keeps these records (under its `whitening` key) and equivalence compares them."""
+    from topobench_sim.vpr.vlad import KIND, load_vocabulary
+    from topobench_sim.vpr.whitening import load_whitening
+
+    split_dir = Path(split_dir)
+    out = {}
+    for path in sorted((split_dir / "whitening").glob("*.npz")):
+        w = load_whitening(path)
+        out[path.relative_to(split_dir).as_posix()] = {"kind": w.kind, "dim": w.dim, "base_id": w.base_id}
+    for path in sorted((split_dir / "vocabulary").glob("*.npz")):
+        v = load_vocabulary(path)
+        out[path.relative_to(split_dir).as_posix()] = {"kind": KIND, "dim": v.k, "base_id": v.base_id}
+    return out
+
+
 def pin_of(split_dir: Path) -> tuple[dict, dict[str, np.ndarray]]:
     """The pin of a split (schema 2) and the row sketches of its descriptor files, by normal path."""
     from topobench_sim.io.split import read_split
-    from topobench_sim.vpr.whitening import load_whitening
 
     split_dir = Path(split_dir)
     doc = {**pinned_form(manifest(split_dir)), "schema_version": PIN_SCHEMA, "split": split_document(split_dir),
@@ -154,11 +173,7 @@ def pin_of(split_dir: Path) -> tuple[dict, dict[str, np.ndarray]]:
     files = descriptor_files(split_dir)
     doc["descriptors"] = {p: {"rows": int(rows.shape[0]), "dim": int(rows.shape[1]), "images": digest16(hashes)}
                           for p, (rows, hashes) in files.items()}
-    whitening = {}
-    for path in sorted((split_dir / "whitening").glob("*.npz")):
-        w = load_whitening(path)
-        whitening[path.relative_to(split_dir).as_posix()] = {"kind": w.kind, "dim": w.dim, "base_id": w.base_id}
-    doc["whitening"] = whitening
+    doc["whitening"] = fitted_files(split_dir)
     return doc, {p: sketch(rows).astype(np.float32) for p, (rows, _) in files.items()}
 
 

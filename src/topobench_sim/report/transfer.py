@@ -64,9 +64,9 @@ def read_run_cases(run: Path) -> RunCases:
 
 
 def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
-    """The run with its test cases re-typed by another model family (whitened on the split's own
-    training or map traversals): types, S⁻ and r measured again by the window kernel; windows that are
-    no case under it are left out."""
+    """The run with its test cases re-typed by another model family (fitted on the split's own training
+    or map traversals): types, S⁻ and r measured again by the window kernel; windows that are no case
+    under it are left out."""
     from topobench_sim.ambiguity.rederive import rederive
     from topobench_sim.io.descriptors import read_descriptors
     from topobench_sim.io.split import read_split
@@ -75,8 +75,9 @@ def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
     from topobench_sim.vpr.split_models import prepare_split_model
 
     base, _, kind = family.partition("+")
-    if kind not in ("", "pw"):
-        raise InputError(family, f"cannot re-type with a {kind} whitening", "re-type with a PCA-whitened (pw) model")
+    if kind not in ("", "pw", "vlad"):
+        raise InputError(family, f"cannot re-type with a {kind} whitening",
+                         "re-type with a PCA-whitened (pw) or a VLAD model")
     name = name_of(base)
     kept, d, dropped = [], [], 0
     for p in run.results.params["splits"]:

@@ -77,7 +77,20 @@ def agreement_from_scores(model_ids: Sequence[str], pairs: Sequence[tuple[str, s
     return Agreement(tuple(model_ids), tuple((str(a), str(b)) for a, b in pairs), scores, np.atleast_2d(corr))
 
 
-def agreement(models: Sequence[VPRModel], pairs: Sequence[tuple[Path, Path]], progress: bool = False) -> Agreement:
-    """Scores of every model on every pair and their Pearson correlation matrix."""
-    scores = np.stack([pair_scores(m, pairs, progress=progress) for m in models])
-    return agreement_from_scores([m.id for m in models], pairs, scores)
+def agreement(models: Sequence, pairs: Sequence[tuple[Path, Path]], progress: bool = False) -> Agreement:
+    """Scores of every model on every pair and their Pearson correlation matrix. A VLAD (patch) model is
+    given a vocabulary fitted on the pairs' own images: the domain's images, as a split fits it on its map."""
+    ready = [fitted_on_pairs(m, pairs, progress) for m in models]
+    scores = np.stack([pair_scores(m, pairs, progress=progress) for m in ready])
+    return agreement_from_scores([m.id for m in ready], pairs, scores)
+
+
+def fitted_on_pairs(model, pairs: Sequence[tuple[Path, Path]], progress: bool = False) -> VPRModel:
+    """`model` itself, or for a patch model, VLAD over a vocabulary fitted on the distinct images of `pairs`."""
+    from topobench_sim.vpr.split_models import vocabulary_from_frames
+    from topobench_sim.vpr.vlad import PatchModel, VladModel
+
+    if not isinstance(model, PatchModel):
+        return model
+    images = sorted({p for pair in pairs for p in pair})
+    return VladModel(model, vocabulary_from_frames(model, images, model.vocabulary_k, progress=progress))

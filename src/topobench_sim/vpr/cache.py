@@ -102,16 +102,24 @@ def embed_path(model: VPRModel, path: Path, batch: int = 4, progress: bool = Tru
     return {d.name: embed_traversal(model, d, batch, progress) for d in traversal_dirs(path)}
 
 
-def embed_named(path: Path, name: str, whitening: Path | None = None, batch: int = 4,
+def embed_named(path: Path, name: str, fitted: Path | None = None, batch: int = 4,
                 progress: bool = True) -> tuple[str, int, int, Path]:
-    """`topobench embed`: every traversal under `path` with model `name` (whitened by the .npz
-    `whitening` when given); returns (model id, rows, traversals, descriptor folder)."""
+    """`topobench embed`: every traversal under `path` with model `name` — with the whitening or, for a
+    VLAD model, the vocabulary in the .npz `fitted` when given, else the one a split at `path` stores for
+    it; returns (model id, rows, traversals, descriptor folder)."""
     from topobench_sim.vpr.registry import get_model
-    from topobench_sim.vpr.whitening import load_whitening
+    from topobench_sim.vpr.split_models import fit_path, load_fitted
+    from topobench_sim.vpr.vlad import PatchModel
 
     model = get_model(name)
-    if whitening is not None:
-        model = WhitenedModel(model, load_whitening(whitening))
+    stored = fit_path(path, model)  # a split embeds with what it stores for the model, unless told otherwise
+    if fitted is None and stored.is_file():
+        fitted = stored
+    if fitted is not None:
+        model = load_fitted(model, fitted)
+    elif isinstance(model, PatchModel):
+        raise InputError(name, "is a VLAD model: it needs a vocabulary",
+                         "fit one with `topobench vpr vocabulary` and pass --vocabulary")
     dirs = traversal_dirs(path)
     out = {d.name: embed_traversal(model, d, batch, progress) for d in dirs}
     return model.id, sum(len(v) for v in out.values()), len(out), descriptor_root(dirs[0]) / "descriptors" / model.id

@@ -1,6 +1,7 @@
-"""The models a split is typed and mapped with: each a shipped or plug-in VPR model whitened on
-traversals that are not evaluated (DESIGN §3, score scale), its transform stored in the split as
-`whitening/<base-model-id>.npz`, its descriptors under `descriptors/<model-id>/`."""
+"""The models a split is typed and mapped with: each a shipped or plug-in VPR model fitted on
+traversals that are not evaluated (DESIGN §3, score scale) — PCA-whitened, or, for a patch model,
+given a VLAD vocabulary — its fitted file stored in the split as `whitening/<base-model-id>.npz` or
+`vocabulary/<base-model-id>.npz`, its descriptors under `descriptors/<model-id>/`."""
 
 from __future__ import annotations
 
@@ -11,14 +12,78 @@ import numpy as np
 
 from topobench_sim.errors import InputError
 from topobench_sim.vpr.model import VPRModel
+from topobench_sim.vpr.vlad import PatchModel, VladModel, Vocabulary, fit_vocabulary, load_vocabulary
 from topobench_sim.vpr.whitening import WhitenedModel, fit_whitening, load_whitening
 
 WHITENING_DIR = "whitening"
+VOCABULARY_DIR = "vocabulary"
+VOCABULARY_FRAMES = 600  # frames a vocabulary is fitted on at most, evenly spread (docs/vpr.md: measured)
+VOCABULARY_SEED = 0
 
 
 def whitening_path(split_dir: Path, base_id: str) -> Path:
     """Where a split keeps the whitening of one base model."""
     return Path(split_dir) / WHITENING_DIR / f"{base_id}.npz"
+
+
+def fit_path(split_dir: Path, base) -> Path:
+    """Where a split keeps what `base` is fitted with: its vocabulary (a patch model) or its whitening."""
+    folder = VOCABULARY_DIR if isinstance(base, PatchModel) else WHITENING_DIR
+    return Path(split_dir) / folder / f"{base.id}.npz"
+
+
+def load_fitted(base, path: Path) -> VPRModel:
+    """`base` with the fitted file at `path`: a VLAD vocabulary for a patch model, else a whitening."""
+    if isinstance(base, PatchModel):
+        return VladModel(base, load_vocabulary(path, base.id))
+    return WhitenedModel(base, load_whitening(path))
+
+
+def _frames_of(train_dirs: Sequence[Path]) -> list[Path]:
+    from topobench_sim.io.traversal import read_frames
+
+    return [Path(t) / f.image for t in train_dirs for f in read_frames(Path(t) / "frames.csv")]
+
+
+def spread(n: int, m: int) -> np.ndarray:
+    """m indices evenly spread over range(n) (all of them when n ≤ m)."""
+    if n <= m:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0, n - 1, m)).astype(np.int64))
+
+
+def vocabulary_from_frames(base: PatchModel, images: Sequence[Path], k: int, max_frames: int = VOCABULARY_FRAMES,
+                           seed: int = VOCABULARY_SEED, progress: bool = True) -> Vocabulary:
+    """A vocabulary of k centres fitted on the patches of at most `max_frames` of `images`, evenly spread."""
+    from tqdm import tqdm
+
+    from topobench_sim.vpr.images import load_rgb
+
+    chosen = [images[i] for i in spread(len(images), max_frames)]
+    if len(chosen) * getattr(base, "tokens", 1) < k:
+        raise InputError(images[0] if images else "vocabulary", f"{len(chosen)} frames to fit {k} centres on",
+                         "give longer training traversals or a smaller --k")
+    parts = []
+    for a in tqdm(range(0, len(chosen), 8), desc="vocabulary", unit="batch", disable=None if progress else True,
+                  leave=False):
+        parts.append(base.patches([load_rgb(p) for p in chosen[a:a + 8]], 8).reshape(-1, base.dim))
+    return fit_vocabulary(np.concatenate(parts), k, base.id, seed=seed, frames=len(chosen))
+
+
+def fitted_model(base, train_dirs: Sequence[Path], store_root: Path, *, dim: int = 64, k: int | None = None,
+                 progress: bool = True, cache_root: Path | None = None) -> VPRModel:
+    """`base` as a split scores with it, fitted on the frames of `train_dirs` (never evaluated): its VLAD
+    vocabulary of k centres (a patch model; k defaults to the model's own) or its PCA whitening to
+    `dim` dimensions — the stored file under `store_root` when it is there (a resumed run), else fitted
+    and written there."""
+    store = fit_path(store_root, base)
+    if store.is_file():
+        return load_fitted(base, store)
+    if isinstance(base, PatchModel):
+        vocab = vocabulary_from_frames(base, _frames_of(train_dirs), k or base.vocabulary_k, progress=progress)
+        vocab.save(store)
+        return VladModel(base, vocab)
+    return whitened_model(base, train_dirs, dim, store, progress, cache_root)
 
 
 def whitened_model(base: VPRModel, train_dirs: Sequence[Path], dim: int, store: Path, progress: bool = True,
@@ -38,20 +103,21 @@ def whitened_model(base: VPRModel, train_dirs: Sequence[Path], dim: int, store: 
 
 
 def split_model(split_dir: Path, name: str) -> VPRModel | None:
-    """The model `name` as a split stored it (whitened with the split's transform), or None when the
-    split holds no whitening for it."""
+    """The model `name` as a split stored it (with the split's whitening or vocabulary), or None when the
+    split holds none for it."""
     from topobench_sim.vpr.registry import get_model
 
     base = get_model(name)
-    path = whitening_path(split_dir, base.id)
-    return WhitenedModel(base, load_whitening(path)) if path.is_file() else None
+    path = fit_path(split_dir, base)
+    return load_fitted(base, path) if path.is_file() else None
 
 
 def prepare_split_model(split_dir: Path, name: str | None, progress: bool = True) -> tuple[str, Path]:
     """(model id, descriptor root) of model `name` for a split, so that every traversal's descriptors
     can be read: the split's typing model (None) or a model the split stores are read where they are;
-    any other model is whitened on the split's training traversals (or, without any, on its map
-    traversals) and embedded into a cache outside the split — evaluation never writes into its input."""
+    any other model is fitted (whitening or vocabulary) on the split's training traversals (or, without
+    any, on its map traversals) and embedded into a cache outside the split — evaluation never writes
+    into its input."""
     import hashlib
 
     from topobench_sim.io.descriptors import descriptor_paths, image_sha256
@@ -73,15 +139,15 @@ def prepare_split_model(split_dir: Path, name: str | None, progress: bool = True
     model = stored
     train = [split_dir / "training" / "traversals" / t for t in split.recipe.get("training", [])]
     train = train or [split_dir / "traversals" / m for m in sorted({c.map.traversal for c in split.cases})]
-    # The cache is keyed by the split's place and by the very images a whitening is fitted on, so a
-    # split rebuilt in the same folder never reuses a whitening fitted on its old images.
+    # The cache is keyed by the split's place and by the very images a transform is fitted on, so a
+    # split rebuilt in the same folder never reuses one fitted on its old images.
     key = hashlib.sha256(str(split_dir.resolve()).encode())
     for t in (train if model is None else ()):
         for f in read_frames(t / "frames.csv"):
             key.update(image_sha256(t / f.image).encode())
     root = cache_dir() / "splits" / key.hexdigest()[:16]
     if model is None:
-        model = whitened_model(base, train, 64, whitening_path(root, base.id), progress, cache_root=root)
+        model = fitted_model(base, train, root, progress=progress, cache_root=root)
     for n in names:
         embed_traversal(model, split_dir / "traversals" / n, progress=progress, root=root)
     return model.id, root
@@ -97,9 +163,36 @@ def fit_whitening_file(paths: Sequence[Path], name: str, dim: int, out: Path, fo
 
     refuse_overwrite(out, force)
     model = get_model(name)
+    if isinstance(model, PatchModel):
+        raise InputError(name, "is a patch model: it is fitted with a VLAD vocabulary, not a whitening",
+                         "use `topobench vpr vocabulary`")
     desc = np.concatenate([d for p in paths for d in embed_path(model, p, progress=progress).values()])
     if len(desc) <= dim:
         raise InputError(paths[0], f"{len(desc)} training frames for {dim} dimensions", "add traversals or lower --dim")
     w = fit_whitening(desc, dim, model.id)
     w.save(out)
     return w, len(desc)
+
+
+def fit_vocabulary_file(paths: Sequence[Path], name: str, k: int | None, out: Path, force: bool = False,
+                        max_frames: int = VOCABULARY_FRAMES, seed: int = VOCABULARY_SEED,
+                        progress: bool = True) -> Vocabulary:
+    """`topobench vpr vocabulary`: a VLAD vocabulary of patch model `name` fitted on the frames under
+    `paths` (splits or traversals that are not evaluated), written to `out`."""
+    from topobench_sim.io.atomic import refuse_overwrite
+    from topobench_sim.vpr.cache import traversal_dirs
+    from topobench_sim.vpr.registry import get_model
+
+    refuse_overwrite(out, force)
+    base = get_model(name)
+    if not isinstance(base, PatchModel):
+        raise InputError(name, "is not a patch model: it takes no vocabulary",
+                         "use a VLAD model (topobench vpr list), or `topobench vpr whiten` for this one")
+    if k is not None and k < 1:
+        raise InputError("--k", f"must be at least 1, got {k}")
+    if max_frames < 1:
+        raise InputError("--max-frames", f"must be at least 1, got {max_frames}")
+    images = _frames_of([d for p in paths for d in traversal_dirs(p)])
+    vocab = vocabulary_from_frames(base, images, k or base.vocabulary_k, max_frames, seed, progress)
+    vocab.save(out)
+    return vocab

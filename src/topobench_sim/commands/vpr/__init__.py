@@ -1,3 +1,3 @@
 """`topobench vpr …`: the place-recognition models."""
 
-HELP = "VPR models: list, whiten, export, agreement"
+HELP = "VPR models: list, vocabulary, whiten, export, agreement"
