@@ -89,6 +89,12 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
     res = read_results(corridor / "run")
     assert set(res.mappers) == {"gm", "sm-med", "sm-all", "pbu", "fabmap", "ratslam"}
     assert res.params["model"] == "effnet-lite1-gem" and res.params["model_ids"][0] != split.params.model
+    # No A.O. case: every operating point is undefined, so Table II gives each type's best over the sweep.
+    table = (corridor / "run" / "table.md").read_text().split("### Best over the τ sweep (no operating point: "
+                                                             "no A.O. validation cases)")[1]
+    for mapper in res.mappers:
+        row = next(ln for ln in table.splitlines() if ln.startswith(f"| {mapper} |")).split(" | ")
+        assert all(" @ " in cell for cell in row[1:3]) and row[3] == "— |", row
     stats = run("stats", corridor / "split").stdout
     assert "## Roles" in stats and "| corridor-ref-mined | val |" in stats
 

@@ -58,13 +58,17 @@ def operating_points_table(summary: ScoreSummary) -> str:
 
 
 def summary_markdown(summary: ScoreSummary, *, sweep: bool = True) -> str:
-    """A scored file as markdown: headline, then (for sweeps) operating points and, unless `sweep` is
-    False (what `topobench score` prints), the per-τ table."""
+    """A scored file as markdown: headline, then (for sweeps) operating points — with each type's best
+    over the sweep where a point is undefined — and, unless `sweep` is False (what `topobench score`
+    prints), the per-τ table."""
     parts = []
     if summary.headline is not None:
         parts.append(f"## Accuracy per type ({summary.headline_source})\n\n" + figures_table(summary.headline))
     if summary.operating_points:
         parts.append("## Operating points (chosen on val, applied to test)\n\n" + operating_points_table(summary))
+        best = best_over_sweep_markdown({"this file": summary.to_json()}, level="##")
+        if best:
+            parts.append(best.strip("\n"))
     if summary.sweep and sweep:
         parts.append("## Per-threshold sweep\n\n" + sweep_table(summary))
     return "\n\n".join(parts) + "\n"
@@ -115,10 +119,83 @@ def table_ii_markdown(mappers: dict) -> str:
         cases = "; ".join(f"{run} {text}" for run, text in counts.items())
     else:
         cases = next(iter(counts.values()), ", ".join(f"{t} 0" for t in CASE_TYPES))
+    best = best_over_sweep_markdown(mappers)
     note = ("\n\nTest cases: " + cases +
             ". Operating points chosen on validation cases; * = no threshold within 0.03 of ρ (fallback)."
-            + (f" Undefined operating points (—): {why}." if why else "") + "\n")
-    return _md(header, rows) + note
+            + (f" Undefined operating points (—): {why}." if why else "")
+            + (" Each type's best over the τ sweep is given below instead." if best else "") + "\n")
+    return _md(header, rows) + note + best
+
+
+def undefined_points(doc: dict) -> list[str]:
+    """The operating points of a mapper document (results.json) that are undefined (no τ)."""
+    return [k for k, _ in _TABLE_OPS if ((doc.get("operating_points") or {}).get(k) or {}).get("tau") is None]
+
+
+def best_over_sweep(doc: dict) -> dict[str, dict | None]:
+    """Per type, the best test accuracy over a mapper document's stored τ sweep: that threshold's Rate
+    ({k, n, rate, ci}) plus its "tau", ties to the smallest τ; None for a type without test cases.
+    Chosen on the test cases, each type on its own: what a mapper can reach, not an operating point."""
+    best: dict[str, dict | None] = {}
+    for t in CASE_TYPES:
+        top = None
+        for row in doc.get("sweep") or []:
+            r = row["test"]["types"][t]
+            if not r["n"]:
+                continue
+            better = top is None or r["k"] * top["n"] > top["k"] * r["n"]  # exact: counts, not floats
+            tie = top is not None and r["k"] * top["n"] == top["k"] * r["n"] and row["tau"] < top["tau"]
+            if better or tie:
+                top = {**r, "tau": row["tau"]}
+        best[t] = top
+    return best
+
+
+def _missing_val(doc: dict) -> str:
+    """Why a mapper document's operating points are undefined: the types without validation cases."""
+    sweep = doc.get("sweep") or []
+    missing = [t for t in CASE_TYPES if sweep and not sweep[0]["val"]["types"][t]["n"]]
+    if missing:
+        return f"no {', '.join(missing)} validation cases"
+    notes = [op.get("note") for op in doc["operating_points"].values() if op and op.get("tau") is None]
+    return next((x for x in notes if x), "undefined")
+
+
+def _needs_best(mappers: dict) -> dict[str, dict]:
+    """The mapper documents with a sweep and an undefined operating point, each type's best over it."""
+    return {name: best_over_sweep(doc) for name, doc in mappers.items() if doc.get("sweep") and undefined_points(doc)}
+
+
+def _best_reason(mappers: dict, names) -> str:
+    """The reason the operating points are undefined, per run when the runs differ."""
+    why = {}
+    for name in names:
+        why.setdefault(name.split("@", 1)[1] if "@" in name else "", _missing_val(mappers[name]))
+    if len(set(why.values())) == 1:
+        return next(iter(why.values()))
+    return "; ".join(f"{run}: {text}" for run, text in why.items())
+
+
+def _best_cell(r: dict | None) -> str:
+    if r is None:
+        return "—"
+    lo, hi = r["ci"]
+    return f"{r['rate']:.3f} [{lo:.3f}, {hi:.3f}] @ {r['tau']:.3g}"
+
+
+def best_over_sweep_markdown(mappers: dict, level: str = "###") -> str:
+    """For the mappers whose operating points are undefined (a split without A.O. validation cases, say),
+    each type's best test accuracy over the τ sweep as `rate [lo, hi] @ τ`, marked as such; "" when
+    every operating point is defined. No BLA: it stays undefined (docs/protocol.md)."""
+    best = _needs_best(mappers)
+    if not best:
+        return ""
+    rows = [[name] + [_best_cell(b[t]) for t in CASE_TYPES] for name, b in best.items()]
+    return (f"\n{level} Best over the τ sweep (no operating point: {_best_reason(mappers, best)})\n\n"
+            "Each type's best test accuracy over the τ sweep, its 95% Jeffreys interval and the smallest τ that "
+            "reaches it (rate [lo, hi] @ τ; — = no test cases of the type). Every type is maximised on its own, "
+            "on the test cases: what the mapper can reach, not an operating point; no BLA, which needs all three "
+            "types.\n\n" + _md(["method"] + list(CASE_TYPES), rows) + "\n")
 
 
 def _latex_cell(fig: dict | None, key: str) -> tuple[float | None, str]:
@@ -158,4 +235,26 @@ def table_ii_latex(mappers: dict) -> str:
     lines += [r"\bottomrule", r"\end{tabular}",
               "% Test accuracy per type (95% Jeffreys interval below) and BLA at each operating point chosen on",
               "% validation cases; best per column in bold. Needs \\usepackage{booktabs,makecell}."]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + _best_latex(mappers)) + "\n"
+
+
+def _best_latex(mappers: dict) -> list[str]:
+    """The best-over-the-sweep block as a second tabular (lines), or none when every point is defined."""
+    best = _needs_best(mappers)
+    if not best:
+        return []
+
+    def cell(r: dict | None) -> str:
+        if r is None:
+            return "--"
+        lo, hi = r["ci"]
+        return rf"\makecell{{{r['rate']:.3f}\\ \scriptsize[{lo:.2f}, {hi:.2f}]\\ \scriptsize$\tau = {r['tau']:.3g}$}}"
+
+    lines = [r"\par\medskip", r"\begin{tabular}{lccc}", r"\toprule",
+             rf" & \multicolumn{{3}}{{c}}{{Best over the $\tau$ sweep (no operating point: "
+             rf"{_best_reason(mappers, best)})}} \\", r"Method & A+P & P.O. & A.O. \\", r"\midrule"]
+    lines += [name.replace("_", r"\_") + " & " + " & ".join(cell(b[t]) for t in CASE_TYPES) + r" \\"
+              for name, b in best.items()]
+    return lines + [r"\bottomrule", r"\end{tabular}",
+                    "% Each type's best test accuracy over the tau sweep (95% Jeffreys interval, smallest tau that",
+                    "% reaches it), chosen on the test cases: not an operating point, and no BLA (it needs all types)."]
