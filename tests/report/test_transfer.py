@@ -97,6 +97,17 @@ def test_transfer_prints_the_hand_worked_bins(runs):
     assert (runs / "transfer" / "transfer.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_the_transfer_legend_covers_no_panel(runs):
+    from tests.report.test_legends import legend_overlaps
+    from topobench_sim.report.plots import _pyplot
+    from topobench_sim.report.transfer import transfer, transfer_plot
+
+    fig = transfer_plot(transfer(runs / "run-a", runs / "run-b", progress=False))
+    assert legend_overlaps(fig) == [] and [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "A", "B at A's τ", "B at B's τ"]
+    _pyplot().close(fig)
+
+
 def test_bad_input_is_one_line_and_exit_2(runs, tmp_path):
     def refused(*args):
         r = topobench("transfer", *args)

@@ -10,7 +10,7 @@ from typing import Sequence
 import numpy as np
 
 from topobench_sim.records import Case
-from topobench_sim.report.plots import _pyplot, save_figure
+from topobench_sim.report.plots import _pyplot, legend_below, save_figure, unique_entries
 from topobench_sim.scoring.bins import binned_counts, default_edges
 from topobench_sim.scoring.rates import jeffreys_interval
 from topobench_sim.scoring.success import success_matrix
@@ -36,10 +36,16 @@ def _series(cases: Sequence[Case], ok: np.ndarray):
 
 def accuracy_vs_ambiguity(splits: dict[str, tuple[Sequence[Case], float]], decisions: dict[str, dict[str, int]],
                           path: Path, formats=("png",)) -> list[Path]:
+    """The figure of `accuracy_figure`, saved at `path` in each of `formats`."""
+    return save_figure(accuracy_figure(splits, decisions), path, formats)
+
+
+def accuracy_figure(splits: dict[str, tuple[Sequence[Case], float]], decisions: dict[str, dict[str, int]]):
     """One row per split (its cases and success radius d), two panels: revisits by r, A.O. by S⁻; one
-    line per mapper from `decisions` (mapper → case id → its answer at the chosen threshold)."""
+    line per mapper from `decisions` (mapper → case id → its answer at the chosen threshold), named in
+    one legend below the panels."""
     plt = _pyplot()
-    fig, axes = plt.subplots(len(splits), 2, figsize=(10, 3.2 * len(splits)), squeeze=False)
+    fig, axes = plt.subplots(len(splits), 2, figsize=(10, 3.2 * len(splits)), squeeze=False, layout="constrained")
     for row, (name, (cases, d)) in enumerate(splits.items()):
         for m, (mapper, answer) in enumerate(decisions.items()):
             if not all(c.id in answer for c in cases):
@@ -61,7 +67,5 @@ def accuracy_vs_ambiguity(splits: dict[str, tuple[Sequence[Case], float]], decis
             ax.set_ylim(-0.02, 1.02)
             ax.grid(alpha=0.3)
             ax.set_ylabel("test accuracy at BLA_max")
-    if axes[0][1].get_legend_handles_labels()[0]:  # a run with no BLA_max threshold draws no line
-        axes[0][1].legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    return save_figure(fig, path, formats)
+    legend_below(fig, *unique_entries(axes))  # none when no run has a BLA_max threshold
+    return fig

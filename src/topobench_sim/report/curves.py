@@ -7,17 +7,23 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.records import CASE_TYPES
-from topobench_sim.report.plots import _pyplot, save_figure
+from topobench_sim.report.plots import _pyplot, legend_below, save_figure, unique_entries
 
 
 def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = None, formats=("png",)) -> list[Path]:
+    """The figure of `curves_figure`, saved at `path` in each of `formats`."""
+    return save_figure(curves_figure(summaries, ranges, labels), path, formats)
+
+
+def curves_figure(summaries: dict, ranges: dict, labels: dict | None = None):
     """Four panels (A+P, P.O., A.O., BLA) of test figures against τ; each mapper's τ is drawn as the
     fraction of its declared score range so that mappers with different scales share an axis, from
     the most permissive threshold (0) to the strictest (1): every score is oriented so that a larger
-    τ never accepts more. `labels` names what each mapper's τ thresholds."""
+    τ never accepts more. `labels` names what each mapper's τ thresholds. One legend below the panels
+    names every mapper (so that it covers no curve, however many runs a report merges)."""
     labels = labels or {}
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharey=True)
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharey=True, layout="constrained")
     for m, (name, summary) in enumerate(summaries.items()):
         if not summary.sweep:
             continue
@@ -39,7 +45,6 @@ def curves_png(summaries: dict, ranges: dict, path: Path, labels: dict | None = 
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("test accuracy")
-    axes[3].legend(fontsize=7, loc="best")
-    fig.supxlabel("τ: fraction of each mapper's score range (0 permissive → 1 strict)", fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path, formats)
+    legend_below(fig, *unique_entries(axes),
+                 xlabel="τ: fraction of each mapper's score range (0 permissive → 1 strict)")
+    return fig

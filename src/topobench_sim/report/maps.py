@@ -7,17 +7,18 @@ from typing import Sequence
 
 import numpy as np
 
-from topobench_sim.report.plots import _pyplot
+from topobench_sim.report.plots import _pyplot, legend_below, unique_entries
 from topobench_sim.world.layouts import RES
 
 
 def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) -> None:
-    """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes."""
+    """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes (named in a
+    legend below the map, so that it covers no room)."""
     plt = _pyplot()
     from matplotlib.patches import Polygon, Rectangle
 
     sx, sy = world.plan.size
-    fig, ax = plt.subplots(figsize=(max(6.0, sx / 2.2), max(4.0, sy / 2.2)))
+    fig, ax = plt.subplots(figsize=(max(6.0, sx / 2.2), max(4.0, sy / 2.2)), layout="constrained")
     ax.imshow(np.where(world.free, 1.0, 0.82), cmap="gray", vmin=0, vmax=1, origin="lower",
               extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
     twins = {t.target: t for t in world.recipe.twins}
@@ -49,8 +50,6 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
         xy = np.asarray(xy)
         ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=f"C{(i + 2) % 10}", label=label)
         ax.plot(xy[:1, 0], xy[:1, 1], "o", color=f"C{(i + 2) % 10}", ms=4)
-    if routes:
-        ax.legend(fontsize=7, loc="upper right")
     ax.set_xlim(0, sx)
     ax.set_ylim(0, sy)
     ax.set_aspect("equal")
@@ -58,7 +57,7 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
     ax.set_title(f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed}{wing})", fontsize=9)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    fig.tight_layout()
+    legend_below(fig, *unique_entries([ax]))
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)
 

@@ -9,7 +9,7 @@ from typing import Sequence
 import numpy as np
 
 from topobench_sim.records import CASE_TYPES, Case
-from topobench_sim.report.plots import _pyplot, save_figure
+from topobench_sim.report.plots import _pyplot, legend_below, save_figure, unique_entries
 from topobench_sim.report.tables import _md
 
 
@@ -61,22 +61,29 @@ def ratio_table(cases: Sequence[Case]) -> str:
 
 
 def ratio_histograms(splits: dict[str, Sequence[Case]], path: Path, formats=("png",)) -> list[Path]:
-    """Histograms of r (revisits) and S⁻ (novel) per type, all splits overlaid."""
+    """The figure of `ratio_figure`, saved at `path` in each of `formats`."""
+    return save_figure(ratio_figure(splits), path, formats)
+
+
+def ratio_figure(splits: dict[str, Sequence[Case]]):
+    """Histograms of r (revisits) and S⁻ (novel) per type, all splits overlaid (one colour per split,
+    named in one legend below the panels; each panel's title counts the cases of every split)."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2))
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), layout="constrained")
     for ax, t in zip(axes, CASE_TYPES):
-        for name, cases in splits.items():
+        counts = []
+        for i, (name, cases) in enumerate(splits.items()):
             vals = [c.s_minus if t == "A.O." else c.ratio for c in cases if c.type == t]
             vals = [v for v in vals if v is not None]
+            counts.append(str(len(vals)))
             if vals:
-                ax.hist(vals, bins=20, alpha=0.6, label=f"{name} ({len(vals)})")
-        ax.set_title(t)
+                ax.hist(vals, bins=20, alpha=0.6, color=f"C{i % 10}", label=name)
+        ax.set_title(f"{t} ({' / '.join(counts)} cases)", fontsize=9)
         ax.set_xlabel("S⁻" if t == "A.O." else "r = S⁻ / S⁺")
         ax.axvline(0.35 if t == "A.O." else 0.9, color="k", lw=0.8, ls="--")
-        ax.legend(fontsize=7)
     axes[0].set_ylabel("cases")
-    fig.tight_layout()
-    return save_figure(fig, path, formats)
+    legend_below(fig, *unique_entries(axes))
+    return fig
 
 
 def _band(lo: float, hi: float | None) -> str:
@@ -140,10 +147,10 @@ def match_markdown(match: dict) -> str:
 
 
 def match_histograms(strata: Sequence[dict], path: Path, formats=("png",)) -> list[Path]:
-    """Requested against achieved cases per band of each calibrated type, as bars."""
+    """Requested against achieved cases per band of each calibrated type, as bars (legend below)."""
     plt = _pyplot()
     types = [t for t in CASE_TYPES if any(b["type"] == t for b in strata)]
-    fig, axes = plt.subplots(1, len(types), figsize=(3.8 * len(types), 3.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(types), figsize=(3.8 * len(types), 3.0), squeeze=False, layout="constrained")
     for ax, t in zip(axes[0], types):
         bands = [b for b in strata if b["type"] == t]
         x = np.arange(len(bands))
@@ -152,8 +159,7 @@ def match_histograms(strata: Sequence[dict], path: Path, formats=("png",)) -> li
         ax.set_xticks(x, [f"{b['low']:.2f}–{b['high']:.2f}" for b in bands], fontsize=7, rotation=30)
         ax.set_title(f"{t} by {'S⁻' if t == 'A.O.' else 'r'}", fontsize=9)
         ax.set_ylabel("cases")
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
+    legend_below(fig, *unique_entries(axes))
     return save_figure(fig, path, formats)
 
 

@@ -224,16 +224,24 @@ def summary_markdown(t: Transfer) -> str:
 
 
 def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) -> list[Path]:
+    """The figure of `transfer_plot`, saved at `path` in each of `formats`."""
+    from topobench_sim.report.plots import save_figure
+
+    return save_figure(transfer_plot(t), path, formats)
+
+
+def transfer_plot(t: Transfer):
     """Accuracy against measured ambiguity, one row per mapper, columns revisits (r) and A.O. (S⁻) at
-    each operating point: A, B at A's threshold and B at its own, 95% intervals as bands."""
-    from topobench_sim.report.plots import _pyplot, save_figure
+    each operating point: A, B at A's threshold and B at its own, 95% intervals as bands; the legend
+    below the panels."""
+    from topobench_sim.report.plots import _pyplot, legend_below, unique_entries
     from topobench_sim.scoring.bins import NOVEL, REVISIT, bin_label
 
     plt = _pyplot()
     mappers = list(dict.fromkeys(c.mapper for c in t.comparisons))
     cols = [(p, m) for p in POINTS for m in (REVISIT, NOVEL)]
     fig, axes = plt.subplots(len(mappers), len(cols), figsize=(3.3 * len(cols), 2.4 * len(mappers) + 0.6),
-                             squeeze=False, sharey=True)
+                             squeeze=False, sharey=True, layout="constrained")
     series = (("A", A_ON_B, "a", "C0"), ("B at A's τ", A_ON_B, "b", "C3"), ("B at B's τ", OWN, "b", "C2"))
     for i, mapper in enumerate(mappers):
         for j, (point, measure) in enumerate(cols):
@@ -261,10 +269,9 @@ def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) 
                              fontsize=9)
             if j == 0:
                 ax.set_ylabel(f"{mapper}\ntest accuracy", fontsize=8)
-    axes[0][0].legend(fontsize=7, loc="lower left")
     fig.suptitle(f"A = {Path(t.run_a).name}, B = {Path(t.run_b).name}", fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path, formats)
+    legend_below(fig, *unique_entries(axes))
+    return fig
 
 
 def write_transfer(t: Transfer, out: Path, force: bool = False, formats: Sequence[str] = ("png",)) -> Path:
