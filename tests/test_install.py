@@ -69,7 +69,7 @@ def test_with_every_extra_the_wheel_generates_a_shipped_recipe_by_name(wheel, tm
     assert str(site) in where and str(ROOT) not in where
     requires = sh(venv / "bin" / "python", "-c",
                   "from importlib.metadata import requires; print('\\n'.join(requires('topobench-sim')))").stdout
-    for extra in ("sim", "viz", "ros", "ray", "dinov2", "all"):
+    for extra in ("sim", "viz", "ros", "ray", "models", "all"):
         assert f'extra == "{extra}"' in requires, extra
     work = tmp_path / "elsewhere"
     work.mkdir()

@@ -7,6 +7,7 @@ interpolates its position embeddings to any multiple of 14), so onnxruntime fold
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Sequence
 
@@ -46,8 +47,8 @@ def cut_graph(src: Path, out: Path, output: str | Sequence[str], size: tuple[int
 
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    full = out.with_name(f".{out.name}.full.tmp")
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")  # processes building the same graph at once each
+    full = out.with_name(f".{out.name}.{os.getpid()}.full.tmp")  # write their own, then one replaces the other
     try:
         model = onnx.load(str(src))
         if size is not None:
