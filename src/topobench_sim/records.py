@@ -13,7 +13,8 @@ VARIANTS: tuple[str, ...] = ("loop", "kidnapped")
 ROLES: tuple[str, ...] = ("val", "test")
 
 TRAVERSAL_SCHEMA = 1
-SPLIT_SCHEMA = 2
+SPLIT_SCHEMA = 3
+SPLIT_SCHEMAS: tuple[int, ...] = (2, 3)  # what readers accept: schema 2 is schema 3 without `factors`
 RESULTS_SCHEMA = 1
 NOVEL_TYPES: frozenset[str] = frozenset({"A.O."})
 
@@ -78,6 +79,29 @@ class SeqRef:
 
 
 @dataclass(frozen=True)
+class ViewpointGap:
+    """How far a case's test views stand from the map's views of the same places: medians over its test
+    keyframes of the lateral offset (m) and |yaw difference| (°) to the nearest mapping keyframe of
+    their ground truth."""
+
+    lateral_m: float
+    yaw_deg: float
+
+
+@dataclass(frozen=True)
+class Factors:
+    """Why a case is hard, measured from its poses and the typing model's descriptors (docs/protocol.md,
+    "Why is a case hard?"): how many test keyframes back from the end the window stays of its aliased
+    type, the viewpoint gap to the map (None without ground truth in the map, as for A.O.), the test's
+    keyframe spacing over the map's (None where undefined), and the (map, test) conditions."""
+
+    aliased_extent: int
+    viewpoint_gap: ViewpointGap | None
+    spacing_ratio: float | None
+    condition_pair: tuple[str, str]
+
+
+@dataclass(frozen=True)
 class Case:
     """One benchmark case (one line of cases.jsonl). Map index k is the k-th keyframe of map + intermediate."""
 
@@ -95,6 +119,7 @@ class Case:
     s_minus: float | None
     ratio: float | None
     distractor: int | None
+    factors: Factors | None = None  # None in a schema-2 split, which predates them
 
     @property
     def n_map(self) -> int:

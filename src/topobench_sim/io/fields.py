@@ -183,12 +183,15 @@ class Fields:
             raise self.error(key, f"unknown value {value!r}", f"use one of {', '.join(choices)}")
         return value
 
-    def schema(self, key: str, supported: int) -> int:
-        """Check a schema version field: newer files are refused rather than guessed at."""
+    def schema(self, key: str, supported: int | tuple[int, ...]) -> int:
+        """Check a schema version field (one version, or the versions a reader knows): newer files are
+        refused rather than guessed at."""
         version = self.int(key)
-        if version != supported:
+        known = (supported,) if isinstance(supported, int) else tuple(supported)
+        if version not in known:
+            which = f"version {known[0]}" if len(known) == 1 else f"versions {', '.join(map(str, known))}"
             raise self.error(key, f"schema version {version} is not supported",
-                             f"this topobench reads version {supported}; upgrade or regenerate the file")
+                             f"this topobench reads {which}; upgrade or regenerate the file")
         return version
 
 

@@ -10,11 +10,14 @@ from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import write_json_atomic, write_text_atomic
 from topobench_sim.io.fields import Fields, load_json, number_record, read_jsonl
 from topobench_sim.io.traversal import read_frames
-from topobench_sim.records import (CASE_TYPES, NO_DRIFT, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, VARIANTS, Case,
-                                   MeasureParams, OdometryNoise, SeqRef, Split, SplitParams)
+from topobench_sim.records import (CASE_TYPES, NO_DRIFT, REVISIT_TYPES, ROLES, SPLIT_SCHEMA, SPLIT_SCHEMAS, VARIANTS,
+                                   Case, Factors, MeasureParams, OdometryNoise, SeqRef, Split, SplitParams,
+                                   ViewpointGap)
 
 _SPLIT_KEYS = frozenset({"schema_version", "name", "model", "seed", "measure", "d", "val_share", "odometry", "recipe"})
 _CASE_KEYS = frozenset(f.name for f in fields(Case))
+_CASE_KEYS_2 = _CASE_KEYS - {"factors"}  # schema 2 predates the difficulty factors
+FACTORS_SCHEMA = 3  # the first split schema whose cases carry `factors`
 MEASURE_BOUNDS = {"L": (1, None), "la": (1, None), "alpha": (0.0, None), "t2": (-1.0, 1.0), "halo": (0.0, None),
                   "gt_radius": (0.0, None), "gt_heading_deg": (0.0, 180.0)}
 ODOMETRY_BOUNDS = {k: (0.0, None) for k in ("trans", "trans_floor", "rot", "rot_floor", "scale", "turn_scale",
@@ -32,7 +35,7 @@ def measure_params(f: Fields, defaults: MeasureParams | None = None) -> MeasureP
 
 def params_from_json(f: Fields) -> SplitParams:
     """Validate split parameters; unknown keys are errors."""
-    f.schema("schema_version", SPLIT_SCHEMA)
+    version = f.schema("schema_version", SPLIT_SCHEMAS)
     m = f.obj("measure", {})
     m.reject_unknown({fd.name for fd in fields(MeasureParams)})
     o = f.obj("odometry", {})
@@ -42,7 +45,7 @@ def params_from_json(f: Fields) -> SplitParams:
         name=f.str("name"), model=f.str("model"), seed=f.int("seed"), measure=measure_params(m),
         d=f.float("d", d["d"].default, minimum=0.0),
         val_share=f.float("val_share", d["val_share"].default, minimum=0.0, maximum=1.0),
-        odometry=number_record(OdometryNoise, o, ODOMETRY_BOUNDS, LEGACY_ODOMETRY),
+        odometry=number_record(OdometryNoise, o, ODOMETRY_BOUNDS, LEGACY_ODOMETRY), schema_version=version,
     )
 
 
@@ -62,11 +65,27 @@ def _seq(f: Fields, key: str, frame_counts: dict[str, int] | None) -> SeqRef:
     return SeqRef(traversal=name, frames=tuple(frames))
 
 
+def factors_from_json(f: Fields) -> Factors:
+    """Validate a case's `factors` object (docs/formats.md); unknown keys are errors."""
+    f.reject_unknown({fd.name for fd in fields(Factors)})
+    gap = f.raw("viewpoint_gap")
+    if gap is not None:
+        g = f.obj("viewpoint_gap")
+        g.reject_unknown({"lateral_m", "yaw_deg"})
+        gap = ViewpointGap(g.float("lateral_m", minimum=0.0), g.float("yaw_deg", minimum=0.0, maximum=180.0))
+    pair = f.str_list("condition_pair")
+    if len(pair) != 2:
+        raise f.error("condition_pair", f"expected [map condition, test condition], got {pair!r}")
+    return Factors(aliased_extent=f.int("aliased_extent", minimum=0), viewpoint_gap=gap,
+                   spacing_ratio=f.float("spacing_ratio", minimum=0.0, nullable=True), condition_pair=(pair[0], pair[1]))
+
+
 def case_from_json(data: object, file: str | Path, where: str,
-                   frame_counts: dict[str, int] | None = None) -> Case:
-    """Validate one case; `frame_counts` (traversal → number of frames) checks the row indices."""
+                   frame_counts: dict[str, int] | None = None, schema: int = SPLIT_SCHEMA) -> Case:
+    """Validate one case of a split of the given schema (3: with `factors`; 2: without);
+    `frame_counts` (traversal → number of frames) checks the row indices."""
     f = Fields(data, file, where)
-    f.reject_unknown(_CASE_KEYS)
+    f.reject_unknown(_CASE_KEYS if schema >= FACTORS_SCHEMA else _CASE_KEYS_2)
     ctype = f.choice("type", CASE_TYPES)
     variant = f.choice("variant", VARIANTS)
     mp, inter, test = (_seq(f, k, frame_counts) for k in ("map", "intermediate", "test"))
@@ -109,12 +128,24 @@ def case_from_json(data: object, file: str | Path, where: str,
                 map=mp, intermediate=inter, test=test, gt=tuple(gt),
                 route_to_gt=tuple(float(r) for r in route),
                 s_plus=f.float("s_plus", nullable=True), s_minus=f.float("s_minus", nullable=True),
-                ratio=f.float("ratio", nullable=True), distractor=distractor)
+                ratio=f.float("ratio", nullable=True), distractor=distractor,
+                factors=_factors(f) if schema >= FACTORS_SCHEMA else None)
+
+
+def _factors(f: Fields) -> Factors:
+    if "factors" not in f.data:
+        raise f.error("factors", f"missing in a split of schema {FACTORS_SCHEMA}",
+                      "regenerate the split, or give split.json schema_version 2 (no factors)")
+    return factors_from_json(f.obj("factors"))
 
 
 def case_to_json(case: Case) -> dict:
-    """The JSON object of one case, fields in DESIGN order."""
+    """The JSON object of one case, fields in DESIGN order (`factors` last, left out where a case has none)."""
     d = asdict(case)
+    if case.factors is None:
+        del d["factors"]
+    else:
+        d["factors"]["condition_pair"] = list(case.factors.condition_pair)
     for key in ("map", "intermediate", "test"):
         d[key]["frames"] = list(d[key]["frames"])
     d["gt"] = [list(g) for g in case.gt]
@@ -122,15 +153,15 @@ def case_to_json(case: Case) -> dict:
     return d
 
 
-def read_cases(path: Path, frame_counts: dict[str, int] | None = None) -> tuple[Case, ...]:
-    """Read cases.jsonl; ids must be unique."""
+def read_cases(path: Path, frame_counts: dict[str, int] | None = None, schema: int = SPLIT_SCHEMA) -> tuple[Case, ...]:
+    """Read cases.jsonl of a split of the given schema; ids must be unique."""
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found", "a split folder needs cases.jsonl")
     cases: list[Case] = []
     seen: set[str] = set()
     for line_no, data in read_jsonl(path):
-        case = case_from_json(data, path, f"line {line_no}", frame_counts)
+        case = case_from_json(data, path, f"line {line_no}", frame_counts, schema)
         if case.id in seen:
             raise InputError(path, f"line {line_no}, field 'id': duplicate case id {case.id!r}")
         seen.add(case.id)
@@ -160,13 +191,19 @@ def read_split(split_dir: Path) -> Split:
     recipe = f.raw("recipe", {})
     if not isinstance(recipe, dict):
         raise f.error("recipe", "expected an object")
-    cases = read_cases(split_dir / "cases.jsonl", traversal_frame_counts(split_dir))
+    cases = read_cases(split_dir / "cases.jsonl", traversal_frame_counts(split_dir), params.schema_version)
     return Split(params=params, cases=cases, recipe=recipe)
 
 
 def write_split_files(split: Split, split_dir: Path) -> None:
-    """Write split.json and cases.jsonl into `split_dir` (traversals and descriptors are written by their makers)."""
+    """Write split.json and cases.jsonl into `split_dir` (traversals and descriptors are written by their
+    makers). A split of schema 3 must give every case its factors, one of schema 2 none (as read)."""
     split_dir = Path(split_dir)
+    with_factors = split.params.schema_version >= FACTORS_SCHEMA
+    bad = next((c.id for c in split.cases if (c.factors is None) == with_factors), None)
+    if bad is not None:
+        raise ValueError(f"case {bad} {'lacks' if with_factors else 'has'} factors in a split of schema "
+                         f"{split.params.schema_version}")
     params = asdict(split.params)
     doc = {"schema_version": params.pop("schema_version"), **params, "recipe": split.recipe}  # measure, odometry nested
     write_json_atomic(split_dir / "split.json", doc)
