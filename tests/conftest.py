@@ -20,6 +20,24 @@ def example_split() -> Path:
     return EXAMPLE_SPLIT
 
 
+def as_schema_2(split: Path, out: Path) -> Path:
+    """A copy of a split as a schema-2 split was written (before the difficulty factors): split.json
+    says schema_version 2 and no case has `factors`; key order and formatting as the writer's."""
+    import json
+    import shutil
+
+    from topobench_sim.io.atomic import dumps_json
+
+    shutil.copytree(split, out)
+    doc = json.loads((out / "split.json").read_text())
+    doc["schema_version"] = 2
+    (out / "split.json").write_text(dumps_json(doc))
+    lines = [json.loads(line) for line in (out / "cases.jsonl").read_text().splitlines()]
+    (out / "cases.jsonl").write_text("".join(json.dumps({k: v for k, v in c.items() if k != "factors"}) + "\n"
+                                             for c in lines))
+    return out
+
+
 @dataclass(frozen=True)
 class Ran:
     """What a command line run gave: exit code and what it printed."""

@@ -6,15 +6,18 @@ the novelty of A.O. windows, route distances that respect geometry, and roles th
 from __future__ import annotations
 
 from collections import defaultdict
+from dataclasses import asdict
 from pathlib import Path
-from typing import Callable, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
-from topobench_sim.ambiguity.drift import TOLERANCE
+from topobench_sim.ambiguity.drift import TOLERANCE, fragile_thresholds
 from topobench_sim.ambiguity.classify import sequence_similarity
-from topobench_sim.ambiguity.rederive import case_poses, case_similarity, rederive
-from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, nearest_mapping_distance
+from topobench_sim.ambiguity.factors import FACTOR_TOL, FactorSources, case_extent, pose_factors
+from topobench_sim.ambiguity.rederive import (RouteFn, case_poses, case_similarity, oracle_route, rederive,
+                                              travelled_route)
+from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, judge_window, nearest_mapping_distance
 from topobench_sim.errors import InputError
 from topobench_sim.records import Case, Split, SplitParams
 from topobench_sim.world.recipe import SceneRecipe
@@ -37,14 +40,51 @@ def _ties(case: Case, desc: Mapping[str, np.ndarray], la: int, s_minus: float | 
     return bool(abs(seq[case.distractor] - s_minus) <= TOLERANCE.score)
 
 
-RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
+def _extent_fragile(case: Case, src: FactorSources, params, route: RouteFn | None, i: int) -> bool:
+    """Whether the window of the first `i` test keyframes was decided within the tolerance of a threshold
+    (another host's last bits could turn it, and so the aliased extent)."""
+    if not params.la <= i <= len(case.test.frames):
+        return False
+    test, prior = case_poses(case, src.poses)
+    r2g = None if route is None else (lambda members: route(prior, members))
+    v = judge_window(case_similarity(case, src.descriptors)[:i], test.take(np.arange(i)), prior, case.n_mapping,
+                     params, route_to_gt=r2g)
+    return bool(fragile_thresholds(v, params))
+
+
+def check_factors(case: Case, src: FactorSources, params, route: RouteFn | None = None) -> list[str]:
+    """Violations by a case's stored factors of what its poses, descriptors and conditions give
+    (ambiguity/factors.py); none for a case that stores none (schema 2). Without `route` a revisit's
+    aliased extent is not re-derived (its windows need route distances to every ground-truth set)."""
+    f = case.factors
+    if f is None:
+        return []
+    out = []
+    fresh = pose_factors(case, src, params)
+    if f.condition_pair != fresh.condition_pair:
+        out.append(f"{case.id}: stored condition_pair {list(f.condition_pair)}, meta.json gives "
+                   f"{list(fresh.condition_pair)}")
+    a, b = f.viewpoint_gap, fresh.viewpoint_gap
+    pairs = [("spacing_ratio", f.spacing_ratio, fresh.spacing_ratio)]
+    if (a is None) != (b is None):
+        out.append(f"{case.id}: stored viewpoint_gap {a and asdict(a)}, re-derived {b and asdict(b)}")
+    elif a is not None:
+        pairs += [("viewpoint_gap.lateral_m", a.lateral_m, b.lateral_m), ("viewpoint_gap.yaw_deg", a.yaw_deg, b.yaw_deg)]
+    out += [f"{case.id}: stored {name} {x}, re-derived {y}" for name, x, y in pairs if not _close(x, y, FACTOR_TOL)]
+    if route is not None or not case.is_revisit:
+        extent = case_extent(case, src, params, route)
+        boundary = len(case.test.frames) - min(extent, f.aliased_extent)  # the first window they disagree on
+        if extent != f.aliased_extent and not _extent_fragile(case, src, params, route, boundary):
+            out.append(f"{case.id}: stored aliased_extent {f.aliased_extent}, re-derived {extent}")
+    return out
 
 
 def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.ndarray], params: SplitParams,
-               route: RouteFn | None = None) -> list[str]:
+               route: RouteFn | None = None, sources: FactorSources | None = None) -> list[str]:
     """Violations of DESIGN §3 by one case (empty when it is what its type says). `route` measures
     route distances afresh (from the world, or along the traversal); without it the case's stored
-    `route_to_gt` is used and only checked against the straight line."""
+    `route_to_gt` is used and only checked against the straight line. With `sources`, the case's
+    stored factors are re-derived too (`check_factors`)."""
     out = []
     p = params.measure
     v = rederive(case, poses, desc, p, route)
@@ -87,7 +127,7 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
                 j = int(short[0])
                 out.append(f"{case.id}: route_to_gt[{j}] = {case.route_to_gt[j]:.3f} m is shorter than the straight "
                            f"line ({straight[j]:.3f} m)")
-    return out
+    return out + (check_factors(case, sources, p, route) if sources is not None else [])
 
 
 def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) -> list[str]:
@@ -223,38 +263,29 @@ class SplitRoutes:
         if self._worlds is not None:
             if self.unknown_environment(case):
                 return None
-            oracle = self._oracle(case.env)
-            return lambda prior, members: oracle.distances(prior.xy[list(members)], prior.xy).min(axis=0)
+            return oracle_route(self._oracle(case.env))
         if "scenes" in self.split.recipe:
             return None
-        from topobench_sim.ambiguity.mining import travel_route
-
-        s = np.r_[self._travelled(case.map.traversal)[list(case.map.frames)],
-                  self._travelled(case.intermediate.traversal)[list(case.intermediate.frames)]
-                  if case.intermediate.frames else np.zeros(0)]
-        segment = np.r_[np.zeros(len(case.map.frames)), np.ones(len(case.intermediate.frames))]
-        return lambda prior, members: travel_route(s, prior.xy, segment)[:, list(members)].min(axis=1)
+        return travelled_route(case, {n: self._travelled(n) for n in (case.map.traversal, case.intermediate.traversal)})
 
 
 def check_split(split_dir: Path, routes: SplitRoutes | None = None) -> list[str]:
     """Every DESIGN §3 violation of a split on disk, one line each."""
-    from topobench_sim.io.descriptors import read_descriptors
     from topobench_sim.io.split import read_split
-    from topobench_sim.io.split_view import case_traversals, traversal_poses
+    from topobench_sim.io.split_view import case_traversals, factor_sources
 
     split_dir = Path(split_dir)
     routes = routes or SplitRoutes(split_dir, read_split(split_dir))
     split = routes.split  # read once: reading a split checks every traversal's frames
-    names = case_traversals(split)
-    poses = traversal_poses(split_dir, names)
-    desc = {n: read_descriptors(split_dir, split.params.model, n)[0] for n in names}
+    src = factor_sources(split_dir, case_traversals(split), split.params.model)
     out = []
     for c in sorted(split.cases, key=lambda c: c.env):
         unknown = routes.unknown_environment(c)
-        out += ([unknown] if unknown else []) + check_case(c, poses, desc, split.params, routes.for_case(c))
+        out += ([unknown] if unknown else []) + check_case(c, src.poses, src.descriptors, split.params,
+                                                           routes.for_case(c), src)
     order = {c.id: i for i, c in enumerate(split.cases)}
     out.sort(key=lambda line: order.get(line.split(":", 1)[0], len(order)))
-    return out + check_roles(split.cases, poses, split.params.measure.halo)
+    return out + check_roles(split.cases, src.poses, split.params.measure.halo)
 
 
 def verify_split(split_dir: Path, against: Path | None = None) -> tuple[list[str], bool]:
@@ -287,8 +318,11 @@ def verify_split(split_dir: Path, against: Path | None = None) -> tuple[list[str
     violations = check_split(split_dir, routes)
     lines += [f"violation: {v}" for v in violations]
     if routes.note:
-        lines.append(f"{split_dir}: route distances checked against the straight line only: {routes.note}")
-    lines.append(f"{split_dir}: {len(split.cases)} cases re-checked against DESIGN §3 from poses, descriptors and "
+        lines.append(f"{split_dir}: route distances checked against the straight line only, and revisits' aliased "
+                     f"extents not re-derived: {routes.note}")
+    factors = ("with their difficulty factors" if all(c.factors is not None for c in split.cases)
+               else f"(schema {split.params.schema_version}: no difficulty factors stored)")
+    lines.append(f"{split_dir}: {len(split.cases)} cases {factors} re-checked against DESIGN §3 from poses, descriptors and "
                  f"{'straight lines' if routes.note else 'routes measured afresh'}: "
                  f"{len(violations) or 'no'} violation{'s' if len(violations) != 1 else ''}")
     return lines, same and not violations and not libraries

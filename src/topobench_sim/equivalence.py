@@ -2,9 +2,12 @@
 
 - **identical**: every traversal and file has the pinned sha256;
 - **equivalent**: the traversals are identical, and so are the cases — ids, types, roles, variants,
-  environments, frames, ground truth, route distances — while the numbers computed from descriptors
-  lie within the tolerance (`ambiguity.drift.TOLERANCE`): every descriptor row's 1 − cos to its pinned
-  row (estimated from the pin's sketches), every S⁺ and S⁻, every ratio;
+  environments, frames, ground truth, route distances, aliased extents and condition pairs — while the
+  numbers computed from descriptors lie within the tolerance (`ambiguity.drift.TOLERANCE`): every
+  descriptor row's 1 − cos to its pinned row (estimated from the pin's sketches), every S⁺ and S⁻,
+  every ratio; the factors measured from poses (viewpoint gap, spacing ratio) within their last
+  stored digit. A pin made before the factors existed (schema 2, or of a schema-2 split) has none to
+  compare: a split that has them is compared on the rest, and a note says so;
 - **different**: anything else, each difference named ("different: <case id> type A+P → P.O.").
 
 `topobench verify --against` prints the lines of `compare_to_pin`."""
@@ -17,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from topobench_sim.ambiguity.drift import TOLERANCE, Tolerance
+from topobench_sim.ambiguity.factors import FACTOR_TOL
 from topobench_sim.io.manifest import (Pin, byte_differences, case_record, descriptor_files, digest16, manifest,
                                        one_minus_cos, pinned_form, split_document)
 from topobench_sim.records import REVISIT_TYPES
@@ -56,10 +60,37 @@ def _exact_part(have: dict[str, str], want: dict[str, str]) -> list[str]:
     return out
 
 
-def _split_part(split_dir: Path, pinned: dict) -> list[str]:
+def _split_part(split_dir: Path, pinned: dict, drift: _Drift) -> list[str]:
     doc = split_document(split_dir)
     keys = sorted(k for k in set(doc) | set(pinned) if doc.get(k) != pinned.get(k))
+    if "schema_version" in keys and pinned.get("schema_version") == 2 and doc.get("schema_version") == 3:
+        keys.remove("schema_version")  # schema 3 is schema 2 with the factors, which the pin cannot hold
+        drift.notes.append(f"note: the pin is of a split of schema 2, which stores no difficulty factors: this split's "
+                           "(schema 3) are not compared (re-pin to compare them)")
+    elif "schema_version" in keys:
+        why = " (the split stores no difficulty factors)" if doc.get("schema_version") == 2 else ""
+        keys[keys.index("schema_version")] = (f"schema_version {pinned.get('schema_version')} → "
+                                              f"{doc.get('schema_version')}{why}")
     return [f"different: split.json: {', '.join(keys)}"] if keys else []
+
+
+def _factor_lines(cid: str, want: dict | None, got: dict | None) -> list[str]:
+    """Differences of a case's factors from its pinned ones (none where the pin holds none, or the split:
+    a schema-2 split, which split.json's schema version names once)."""
+    if want is None or got is None:
+        return []
+    out = [f"different: {cid} {k} {want[k]} → {got[k]}" for k in ("aliased_extent", "condition_pair")
+           if want[k] != got[k]]
+    wg, gg = want["viewpoint_gap"] or {}, got["viewpoint_gap"] or {}
+    for key, a, b in (("viewpoint_gap", want["viewpoint_gap"], got["viewpoint_gap"]),
+                      ("spacing_ratio", want["spacing_ratio"], got["spacing_ratio"])):
+        if (a is None) != (b is None):
+            out.append(f"different: {cid} {key} {a} → {b}")
+    pairs = [(f"viewpoint_gap.{k}", wg.get(k), gg.get(k)) for k in ("lateral_m", "yaw_deg")]
+    pairs.append(("spacing_ratio", want["spacing_ratio"], got["spacing_ratio"]))
+    out += [f"different: {cid} {k} {a} → {b}" for k, a, b in pairs
+            if a is not None and b is not None and abs(a - b) > FACTOR_TOL]
+    return out
 
 
 def _type_why(want: dict, got: dict, alpha: float) -> str:
@@ -105,6 +136,7 @@ def _cases_part(split, pinned: dict, tol: Tolerance, drift: _Drift) -> list[str]
             if got[key] != want[key]:
                 out.append(f"different: {cid} {label} differ")
         out += _score_lines(cid, want, got, tol, drift)
+        out += _factor_lines(cid, want.get("factors"), got["factors"])
     out += [f"different: {cid} extra (typed {have[cid].type})" for cid in have if cid not in pinned]
     return out
 
@@ -164,14 +196,15 @@ def compare_to_pin(split_dir: Path, pin: Pin, tol: Tolerance = TOLERANCE) -> Com
                           f"{split_dir}: different from {pin.path}: {len(changed)} differences in bytes")
     eq, drift = pin.equivalence, _Drift()
     split = read_split(split_dir)
-    lines = (_exact_part(have, pin.groups) + _split_part(split_dir, eq["split"])
+    lines = (_exact_part(have, pin.groups) + _split_part(split_dir, eq["split"], drift)
              + _cases_part(split, eq["cases"], tol, drift) + _whitening_part(split_dir, eq["whitening"])
              + _descriptor_part(split_dir, eq["descriptors"], pin.sketches or {}, tol, drift))
+    compared = ", difficulty factors" if any(v.get("factors") is not None for v in eq["cases"].values()) else ""
     if lines:
         return Comparison(DIFFERENT, tuple(lines + drift.notes),
                           f"{split_dir}: different from {pin.path}: {len(lines)} difference{'s' * (len(lines) != 1)}")
     return Comparison(EQUIVALENT, tuple(drift.notes), (
         f"{split_dir}: equivalent to {pin.path}: traversals identical, {len(split.cases)} cases the same (types, roles, "
-        f"variants, frames, ground truth); {len(changed)} entries differ only in numbers within the tolerance: "
+        f"variants, frames, ground truth{compared}); {len(changed)} entries differ only in numbers within the tolerance: "
         f"descriptors 1 − cos ≤ {drift.cos:.1e} over {drift.rows} rows (tolerance {tol.descriptor:g}), "
         f"S⁺/S⁻ |Δ| ≤ {drift.score:.1e}, r |Δ| ≤ {drift.ratio:.1e} (tolerance {tol.score:g}, {tol.ratio:g})"))

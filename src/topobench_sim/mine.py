@@ -13,14 +13,16 @@ from __future__ import annotations
 
 import shutil
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from topobench_sim.ambiguity.factors import FactorSources, case_factors, traversal_sources
 from topobench_sim.ambiguity.mining import (KEYFRAME_SIM, Candidate, Track, WindowPlan, derive_novel,
                                             keyframes_by_similarity, measure_windows, travel_route)
+from topobench_sim.ambiguity.rederive import travelled_route
 from topobench_sim.ambiguity.roles import RoleWindow, block_roles, role_counts, window_role
 from topobench_sim.ambiguity.window import Poses
 from topobench_sim.errors import InputError
@@ -109,6 +111,12 @@ def mine_cases(windows: Sequence[Candidate], roles: TestRoles, *, env: str, pref
     return Mined(tuple(cases), dict(sorted(counts.items())))
 
 
+def with_factors(cases: Sequence[Case], src: FactorSources, params: MeasureParams) -> tuple[Case, ...]:
+    """Mined cases with their difficulty factors (ambiguity/factors.py), route distances along the
+    traversals as mining measures them (|Δs|, the paper's rule)."""
+    return tuple(replace(c, factors=case_factors(c, src, params, travelled_route(c, src.travelled))) for c in cases)
+
+
 def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DEFAULT_MODEL,
          whitening: Path | None = None, params: MeasureParams = MeasureParams(), plan: WindowPlan = WindowPlan(),
          d: float = 3.0, setting: str = "indoor", name: str | None = None, seed: int = 0, val_share: float = 0.2,
@@ -141,6 +149,7 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
         mined = mine_cases(windows, roles, env=env)
         if not mined.cases:
             raise InputError(map_dir, "no case could be mined", "check that the test traversals revisit the map")
+        mined = replace(mined, cases=with_factors(mined.cases, traversal_sources(travs, desc), params))
         sp = SplitParams(name=name or f"{travs[0].meta.env}-mined", model=wm.id, seed=seed, measure=params, d=d,
                          val_share=val_share)
         recipe = {"mined_from": [str(map_dir), *map(str, test_dirs)], "keyframe_similarity": KEYFRAME_SIM,

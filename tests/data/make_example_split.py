@@ -6,7 +6,8 @@ revisit traversal under changed lighting repeats the corridor; a side-branch tra
 away passes new places, some of which copy map places (the A.O. material). Descriptors are
 unit vectors (one per place, plus condition noise); windows are judged by the window kernel
 (`judge_window`, DESIGN §3); validation windows lie in the far part of each traversal, more than
-the halo from every test window; the shipped predictions come from a greedy matcher (the GM
+the halo from every test window; each case's difficulty factors are measured as `topobench mine`
+measures them; the shipped predictions come from a greedy matcher (the GM
 rule) over 101 thresholds. Every byte is a function of SEED.
 """
 
@@ -24,7 +25,9 @@ import numpy as np
 from topobench_sim.ambiguity.window import Poses, judge_window
 from topobench_sim.io.descriptors import image_sha256, write_descriptors
 from topobench_sim.io.split import write_split_files
+from topobench_sim.io.split_view import factor_sources
 from topobench_sim.io.traversal import write_traversal
+from topobench_sim.mine import with_factors
 from topobench_sim.records import Case, Frame, Intrinsics, SeqRef, Split, SplitParams, Traversal, TraversalMeta
 from topobench_sim.scoring.outcomes import outcomes_from_predictions
 
@@ -134,6 +137,8 @@ def build(out: Path) -> None:
                           route_to_gt=tuple(round(float(r), 9) for r in v.route_to_gt),
                           s_plus=m.s_plus, s_minus=m.s_minus, ratio=m.ratio, distractor=m.distractor))  # stored precision
         rows += [(cid, f"{t:.2f}", int(pr)) for t, pr in zip(taus, pred)]
+    # The difficulty factors as mining measures them (routes |Δs| along a traversal: |Δx| here), and verify.
+    cases = list(with_factors(cases, factor_sources(out, sorted(desc), MODEL), p))
     write_split_files(Split(params, tuple(cases), {"generator": "tests/data/make_example_split.py", "seed": SEED}), out)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

@@ -1,5 +1,6 @@
 """Manifests and pins: a split verifies against its own manifest and against the pinned (per-traversal)
-form, a changed, missing or extra traversal is named, and a pin's row sketches estimate cosines."""
+form, a changed, missing or extra traversal is named, and a pin's row sketches estimate cosines; pins of
+schema 2 (no factors, as the shipped one) are still read and compared on what they hold."""
 
 import json
 import shutil
@@ -9,8 +10,9 @@ import numpy as np
 import pytest
 
 from topobench_sim.io.manifest import (SKETCH_DIM, manifest, model_key, normal_path, one_minus_cos, pinned_form,
-                                       sketch, verify)
+                                       read_pin, sketch, verify)
 
+from tests.conftest import as_schema_2
 from tests.conftest import topobench as run  # in-process: the CLI without process start-up
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "data" / "example-split"
@@ -45,7 +47,7 @@ def test_cli_pin_then_verify(tmp_path):
     r = run("verify", str(split), "--pin", str(pin))
     assert r.returncode == 0 and "pinned" in r.stdout and pin.with_suffix(".npz").is_file()
     doc = json.loads(pin.read_text())
-    assert doc["schema_version"] == 2 and "traversals/corridor-map" in doc["groups"] and "cases.jsonl" in doc["groups"]
+    assert doc["schema_version"] == 3 and "traversals/corridor-map" in doc["groups"] and "cases.jsonl" in doc["groups"]
     assert len(doc["cases"]) == 26 and all(p.startswith("descriptors/") for p in doc["descriptors"])
     r = run("verify", str(split), "--against", str(pin))
     assert r.returncode == 0 and "identical to" in r.stdout
@@ -117,3 +119,66 @@ def test_a_damaged_pin_is_one_line(tmp_path):
     np.savez(pin.with_suffix(".npz"), other=np.zeros((1, SKETCH_DIM)))  # sketches of another pin
     r = run("verify", str(split), "--against", str(pin))
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "the .npz and .json belong together" in r.stderr
+
+
+def _as_schema_2_pin(pin: Path) -> None:
+    """A pin (of a schema-2 split) as schema 2 wrote it: case records without factors."""
+    doc = json.loads(pin.read_text())
+    doc["schema_version"] = 2
+    for record in doc["cases"].values():
+        del record["factors"]
+    pin.write_text(json.dumps(doc))
+
+
+def test_a_schema_3_split_against_a_schema_2_pin_is_equivalent_and_says_the_factors_are_not_compared(tmp_path):
+    # The shipped benchmark's pin is of schema 2 until it is re-pinned: a regeneration that only gained
+    # the factors is still the same benchmark, compared on everything the pin holds.
+    split = _split(tmp_path)
+    pin = tmp_path / "pinned.json"
+    old = as_schema_2(split, tmp_path / "old")  # the split as schema 2 wrote it, pinned as schema 2 pinned it
+    assert run("verify", str(old), "--pin", str(pin)).returncode == 0
+    assert all(r["factors"] is None for r in json.loads(pin.read_text())["cases"].values())
+    _as_schema_2_pin(pin)
+    r = run("verify", str(split), "--against", str(pin))
+    assert r.returncode == 0 and "equivalent to" in r.stdout, r.stdout
+    assert "note: the pin is of a split of schema 2, which stores no difficulty factors" in r.stdout
+    assert "26 cases the same (types, roles, variants, frames, ground truth);" in r.stdout
+    assert "26 cases with their difficulty factors re-checked against DESIGN §3" in r.stdout
+    # A case typed otherwise is still different.
+    cases = [json.loads(x) for x in (split / "cases.jsonl").read_text().splitlines()]
+    cases[0]["role"] = "val"
+    (split / "cases.jsonl").write_text("".join(json.dumps(c) + "\n" for c in cases))
+    r = run("verify", str(split), "--against", str(pin))
+    assert r.returncode == 1 and f"different: {cases[0]['id']} role test → val" in r.stdout
+
+
+def test_a_schema_2_split_against_a_schema_3_pin_is_different_in_one_line(tmp_path):
+    split = _split(tmp_path)
+    pin = tmp_path / "pinned.json"
+    assert run("verify", str(split), "--pin", str(pin)).returncode == 0
+    old = as_schema_2(split, tmp_path / "old")
+    r = run("verify", str(old), "--against", str(pin))
+    assert r.returncode == 1
+    assert "different: split.json: schema_version 3 → 2 (the split stores no difficulty factors)" in r.stdout
+    assert f"{old}: different from {pin}: 1 difference" in r.stdout
+    assert "(schema 2: no difficulty factors stored) re-checked" in r.stdout
+
+
+def test_a_changed_factor_is_named_against_the_pin(tmp_path):
+    split = _split(tmp_path)
+    pin = tmp_path / "pinned.json"
+    assert run("verify", str(split), "--pin", str(pin)).returncode == 0
+    cases = [json.loads(x) for x in (split / "cases.jsonl").read_text().splitlines()]
+    cases[0]["factors"]["aliased_extent"] += 1
+    cases[1]["factors"]["viewpoint_gap"]["lateral_m"] = 0.25
+    (split / "cases.jsonl").write_text("".join(json.dumps(c) + "\n" for c in cases))
+    r = run("verify", str(split), "--against", str(pin))
+    assert r.returncode == 1
+    assert f"different: {cases[0]['id']} aliased_extent 4 → 5" in r.stdout
+    assert f"different: {cases[1]['id']} viewpoint_gap.lateral_m 0.0 → 0.25" in r.stdout
+
+
+def test_the_shipped_pin_of_schema_2_is_read():
+    pin = read_pin(Path(__file__).resolve().parents[2] / "generators" / "topobench-sim.manifest.json")
+    assert pin.version == 2 and pin.equivalence is not None and len(pin.equivalence["cases"]) == 629
+    assert all("factors" not in r for r in pin.equivalence["cases"].values())

@@ -15,17 +15,20 @@ Pure: arrays in, records out."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from topobench_sim.ambiguity.classify import at_precision
-from topobench_sim.ambiguity.rederive import case_poses, case_similarity
+from topobench_sim.ambiguity.rederive import RouteFn, case_poses, case_similarity
 from topobench_sim.ambiguity.window import Poses, ground_truth, nearest_mapping_distance
-from topobench_sim.records import Case, Factors, MeasureParams, ViewpointGap
+from topobench_sim.records import Case, Factors, MeasureParams, Traversal, ViewpointGap
 
 FACTOR_DECIMALS = 6  # metres, degrees and ratios: 1 µm and 1e-6° are far below what any pose source resolves
-RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
+# Two computations of a pose factor from the same poses agree within its last stored digit (another
+# host's trigonometry may differ in its last bit, which can move the rounding by one unit).
+FACTOR_TOL = 1.5 * 10.0 ** -FACTOR_DECIMALS
 
 
 def factor_precision(x: float) -> float:
@@ -176,21 +179,51 @@ def spacing_ratio(test_s: np.ndarray, map_s: np.ndarray) -> float | None:
     return factor_precision(np.median(ts) / np.median(ms))
 
 
-def case_factors(case: Case, poses: Mapping[str, Poses], travelled: Mapping[str, np.ndarray],
-                 descriptors: Mapping[str, np.ndarray], conditions: Mapping[str, str], params: MeasureParams,
-                 route: RouteFn | None = None) -> Factors:
-    """The factors of a stored case, from its traversals' poses, travelled distance `s`, conditions and
-    typing descriptors (by traversal name) alone — what generation, mining and `topobench verify` all
-    call. `route(prior poses, members)` measures route distances (a revisit's windows need it)."""
-    test, prior = case_poses(case, poses)
-    sim = case_similarity(case, descriptors)
-    r2g = None if route is None else (lambda members: route(prior, members))
-    if case.is_revisit and r2g is None:
+@dataclass(frozen=True)
+class FactorSources:
+    """What a split's factors are measured from, by traversal name: every frame's planar pose and travelled
+    distance `s` (frames.csv), the typing model's descriptor rows, and the condition (meta.json)."""
+
+    poses: Mapping[str, Poses]
+    travelled: Mapping[str, np.ndarray]
+    descriptors: Mapping[str, np.ndarray]
+    conditions: Mapping[str, str]
+
+
+def traversal_sources(traversals: Sequence[Traversal], descriptors: Mapping[str, np.ndarray]) -> FactorSources:
+    """The factor sources of traversals (their frames and meta) and their typing descriptors."""
+    return FactorSources(poses={t.name: Poses(np.array([[f.x, f.y] for f in t.frames], float).reshape(-1, 2),
+                                              np.array([f.yaw for f in t.frames], float)) for t in traversals},
+                         travelled={t.name: np.array([f.s for f in t.frames], float) for t in traversals},
+                         descriptors=descriptors, conditions={t.name: t.meta.condition for t in traversals})
+
+
+def case_extent(case: Case, src: FactorSources, params: MeasureParams, route: RouteFn | None = None) -> int:
+    """The aliased extent of a stored case: the window kernel run on every prefix of its test sequence
+    (`window_types`). `route(prior poses, members)` measures route distances, which a revisit's windows
+    need (from the world's floor plan, or along the traversal: `rederive.oracle_route`,
+    `rederive.travelled_route`); a novel case's do not."""
+    if case.is_revisit and route is None:
         raise ValueError(f"{case.id}: a revisit's aliased extent needs route distances")
-    types = window_types(sim, test, prior, case.n_mapping, params, route_to_gt=r2g)
+    test, prior = case_poses(case, src.poses)
+    r2g = None if route is None else (lambda members: route(prior, members))
+    return aliased_extent(window_types(case_similarity(case, src.descriptors), test, prior, case.n_mapping, params,
+                                       route_to_gt=r2g))
+
+
+def pose_factors(case: Case, src: FactorSources, params: MeasureParams) -> Factors:
+    """The factors of a stored case that come from poses and meta.json alone — viewpoint gap, spacing
+    ratio, condition pair — with `aliased_extent` 0 (`case_factors` fills it in)."""
+    test, prior = case_poses(case, src.poses)
     gt = ground_truth(test, prior, params.gt_radius, params.gt_heading_deg)
-    s_test = np.asarray(travelled[case.test.traversal], float)[list(case.test.frames)]
-    s_map = np.asarray(travelled[case.map.traversal], float)[list(case.map.frames)]
-    return Factors(aliased_extent=aliased_extent(types), viewpoint_gap=viewpoint_gap(test, prior, gt, case.n_mapping),
+    s_test = np.asarray(src.travelled[case.test.traversal], float)[list(case.test.frames)]
+    s_map = np.asarray(src.travelled[case.map.traversal], float)[list(case.map.frames)]
+    return Factors(aliased_extent=0, viewpoint_gap=viewpoint_gap(test, prior, gt, case.n_mapping),
                    spacing_ratio=spacing_ratio(s_test, s_map),
-                   condition_pair=(conditions[case.map.traversal], conditions[case.test.traversal]))
+                   condition_pair=(src.conditions[case.map.traversal], src.conditions[case.test.traversal]))
+
+
+def case_factors(case: Case, src: FactorSources, params: MeasureParams, route: RouteFn | None = None) -> Factors:
+    """Every factor of a stored case from its traversals alone (`src`) — the one function generation,
+    mining and `topobench verify` call."""
+    return replace(pose_factors(case, src, params), aliased_extent=case_extent(case, src, params, route))

@@ -8,6 +8,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from topobench_sim.ambiguity.classify import similarity
+from topobench_sim.ambiguity.mining import travel_route
 from topobench_sim.ambiguity.window import Poses, Verdict, judge_window
 from topobench_sim.records import Case, MeasureParams, SeqRef
 
@@ -30,6 +31,25 @@ def case_poses(case: Case, poses: Mapping[str, Poses]) -> tuple[Poses, Poses]:
     if case.intermediate.frames:
         parts.append(poses[case.intermediate.traversal].take(_rows(case.intermediate)))
     return poses[case.test.traversal].take(_rows(case.test)), Poses.concat(*parts)
+
+
+RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
+
+
+def oracle_route(oracle) -> RouteFn:
+    """route(prior poses, members) on a world's floor plan: the geodesic (`oracle.distances`) from every
+    map index to the nearest member."""
+    return lambda prior, members: oracle.distances(np.asarray(prior.xy)[list(members)], prior.xy).min(axis=0)
+
+
+def travelled_route(case: Case, travelled: Mapping[str, np.ndarray]) -> RouteFn:
+    """route(prior poses, members) for real data (`mining.travel_route`): |Δs| within the map or within
+    the intermediate stretch, the straight line between them; `travelled` is each traversal's `s`."""
+    s = np.r_[np.asarray(travelled[case.map.traversal], float)[list(case.map.frames)],
+              np.asarray(travelled[case.intermediate.traversal], float)[list(case.intermediate.frames)]
+              if case.intermediate.frames else np.zeros(0)]
+    segment = np.r_[np.zeros(len(case.map.frames)), np.ones(len(case.intermediate.frames))]
+    return lambda prior, members: travel_route(s, prior.xy, segment)[:, list(members)].min(axis=1)
 
 
 def rederive(case: Case, poses: Mapping[str, Poses], descriptors: Mapping[str, np.ndarray],

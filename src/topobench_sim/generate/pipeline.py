@@ -14,7 +14,7 @@ import json
 import logging
 import shutil
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -62,6 +62,7 @@ class Pool:
     kinds: Counter = field(default_factory=Counter)     # revisit / novel / neither
     fragile: Counter = field(default_factory=Counter)   # judged windows within tolerance of a threshold, by threshold
     rounds: list[dict] = field(default_factory=list)
+    free: dict[str, np.ndarray] = field(default_factory=dict)  # each judged environment's free grid (its routes)
 
     def count(self, ctype: str, role: str | None = None) -> int:
         """Chosen cases of a type (and role)."""
@@ -229,6 +230,7 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
     found = []
     for p in plans:
+        pool.free[p.env] = p.free
         mdir, tdir = out / "traversals" / p.map_name, out / "traversals" / p.test_name
         mapt = _track(p.map_name, mdir, embed_traversal(model, mdir, progress=progress))
         test = _track(p.test_name, tdir, embed_traversal(model, tdir, progress=progress))
@@ -355,11 +357,29 @@ def _case(ch: Chosen) -> Case:
                 s_plus=m.s_plus, s_minus=m.s_minus, ratio=m.ratio, distractor=m.distractor)  # at stored precision
 
 
+def _with_factors(cases: list[Case], out: Path, pool: Pool, model_id: str, measure) -> list[Case]:
+    """The chosen cases with their difficulty factors, measured as `topobench verify` measures them: from
+    the stored traversals and typing descriptors, routes on each environment's floor plan."""
+    from topobench_sim.ambiguity.factors import case_factors
+    from topobench_sim.ambiguity.rederive import oracle_route
+    from topobench_sim.io.split_view import factor_sources
+
+    names = sorted({r.traversal for c in cases for r in (c.map, c.intermediate, c.test) if r.frames})
+    src = factor_sources(out, names, model_id)
+    done, route, env = [], None, None
+    for c in cases:  # grouped by environment: one oracle at a time
+        if c.env != env:
+            env, route = c.env, oracle_route(GeodesicOracle(pool.free[c.env]))
+        done.append(replace(c, factors=case_factors(c, src, measure, route)))
+    return done
+
+
 def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dict:
     chosen = sorted(pool.chosen, key=lambda ch: (ch.env, ch.cand.test, ch.cand.end, ch.cand.variant))
     cases = [_case(ch) for ch in chosen]
     if not cases:
         raise InputError(out, "no candidate landed in a requested band", "widen the bands or add scenes")
+    cases = _with_factors(cases, out, pool, model_id, recipe.measure)
     params = SplitParams(name=recipe.name, model=model_id, seed=recipe.seed, measure=recipe.measure, d=recipe.d,
                          val_share=recipe.val_share)
     fragile = {ch.cand.case_id: list(near) for ch in chosen

@@ -95,7 +95,8 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
     from topobench_sim.adapters import formats
     from topobench_sim.ambiguity.mining import WindowPlan
     from topobench_sim.ambiguity.roles import role_counts
-    from topobench_sim.mine import keyframe_track, mine_cases, mine_windows
+    from topobench_sim.ambiguity.factors import traversal_sources
+    from topobench_sim.mine import keyframe_track, mine_cases, mine_windows, with_factors
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
     from topobench_sim.vpr.split_models import whitened_model, whitening_path
@@ -135,6 +136,7 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
             cases += mined.cases
         if not cases:
             raise InputError(recipe_path, "no case could be mined from any pair", "check the pairs revisit their maps")
+        cases = list(with_factors(cases, traversal_sources(list(travs.values()), desc), params))
         sp = SplitParams(name=recipe.name, model=model.id, seed=recipe.seed, measure=params, d=recipe.d,
                          val_share=recipe.val_share)
         meta = {"source": recipe.source, "setting": recipe.setting, "t2": recipe.t2, "data": str(data),

@@ -7,7 +7,8 @@ traversal folder and per other file (enough to say "identical") and, from schema
 whitening digests taken out of model ids, every case's record (type, role, variant, environment,
 digests of its frames, ground truth and routes, its scores), and every descriptor file's shape, image
 digest and a sketch of each row — its projections on `SKETCH_DIM` fixed random directions, stored in
-the .npz beside the pin — from which the cosine of a row to its pinned row is estimated."""
+the .npz beside the pin — from which the cosine of a row to its pinned row is estimated. From schema 3
+on, a case's record also holds its difficulty factors (null for a case of a schema-2 split)."""
 
 from __future__ import annotations
 
@@ -23,12 +24,14 @@ from topobench_sim.errors import InputError
 from topobench_sim.io.fields import Fields, load_json
 
 MANIFEST_SCHEMA = 1   # a split's own manifest.json, and the first pins (digests only)
-PIN_SCHEMA = 2        # pins with what equivalence needs
+PIN_SCHEMA = 3        # pins with what equivalence needs, cases with their difficulty factors
+PIN_SCHEMAS = (2, 3)  # what is read: a schema-2 pin is a schema-3 pin without factors
 SKETCH_DIM = 4
 _WHITENED = re.compile(r"^(.+\+(?:pw|lw)\d+)-[0-9a-f]{8}$")
 _PIN_KEYS = frozenset({"schema_version", "groups", "files", "split", "cases", "descriptors", "whitening"})
-_RECORD_KEYS = {"cases": {"env", "type", "variant", "role", "frames", "gt", "route_to_gt", "s_plus", "s_minus", "ratio",
-                          "distractor"},
+_CASE_RECORD_2 = frozenset({"env", "type", "variant", "role", "frames", "gt", "route_to_gt", "s_plus", "s_minus", "ratio",
+                            "distractor"})
+_RECORD_KEYS = {"cases": _CASE_RECORD_2 | {"factors"},
                 "descriptors": {"rows", "dim", "images"}, "whitening": {"kind", "dim", "base_id"}}
 
 
@@ -113,12 +116,15 @@ def digest16(obj: object) -> str:
 
 def case_record(case) -> dict:
     """What a pin keeps of a case: its identity and labels, digests of its frames, ground truth and
-    route distances (exact: they come from poses), and its scores (compared within the tolerance)."""
+    route distances (exact: they come from poses), its scores (compared within the tolerance) and its
+    difficulty factors as cases.jsonl holds them (null where the split stores none)."""
+    from topobench_sim.io.split import case_to_json
+
     refs = [[r.traversal, list(r.frames)] for r in (case.map, case.intermediate, case.test)]
     return {"env": case.env, "type": case.type, "variant": case.variant, "role": case.role,
             "frames": digest16(refs), "gt": digest16([list(g) for g in case.gt]),
             "route_to_gt": digest16(list(case.route_to_gt)), "s_plus": case.s_plus, "s_minus": case.s_minus,
-            "ratio": case.ratio, "distractor": case.distractor}
+            "ratio": case.ratio, "distractor": case.distractor, "factors": case_to_json(case).get("factors")}
 
 
 def split_document(split_dir: Path) -> dict:
@@ -144,7 +150,7 @@ def descriptor_files(split_dir: Path) -> dict[str, tuple[np.ndarray, list[str]]]
 
 
 def pin_of(split_dir: Path) -> tuple[dict, dict[str, np.ndarray]]:
-    """The pin of a split (schema 2) and the row sketches of its descriptor files, by normal path."""
+    """The pin of a split (schema 3) and the row sketches of its descriptor files, by normal path."""
     from topobench_sim.io.split import read_split
     from topobench_sim.vpr.whitening import load_whitening
 
@@ -184,24 +190,27 @@ def write_pinned(split_dir: Path, out: Path, force: bool = False) -> dict:
 
 @dataclass(frozen=True)
 class Pin:
-    """A pin as read: its digests, and (schema 2) what equivalence needs; `equivalence` is None for a
-    schema-1 pin or a split's own manifest, which support byte comparison only."""
+    """A pin as read: its digests, and (schema 2 and 3) what equivalence needs; `equivalence` is None for a
+    schema-1 pin or a split's own manifest, which support byte comparison only. `version`: the pin's
+    schema (a schema-2 pin's case records have no `factors`)."""
 
     path: Path
     groups: dict[str, str]
     files: int
     equivalence: dict | None
     sketches: dict[str, np.ndarray] | None
+    version: int = PIN_SCHEMA
 
 
 def read_pin(path: Path) -> Pin:
-    """Read a pin (schema 1 or 2) or a full manifest; one line naming the file when it is not one."""
+    """Read a pin (schema 1, 2 or 3) or a full manifest; one line naming the file when it is not one."""
     path = Path(path)
     f = Fields(load_json(path), path)
     version = f.int("schema_version")
-    if version not in (MANIFEST_SCHEMA, PIN_SCHEMA):
+    if version not in (MANIFEST_SCHEMA, *PIN_SCHEMAS):
         raise f.error("schema_version", f"schema version {version} is not supported",
-                      f"this topobench reads versions {MANIFEST_SCHEMA} and {PIN_SCHEMA}; upgrade or re-pin")
+                      f"this topobench reads versions {', '.join(map(str, (MANIFEST_SCHEMA, *PIN_SCHEMAS)))}; "
+                      "upgrade or re-pin")
     if "groups" in f.data:  # a pin
         groups, files = f.obj("groups").data, f.int("files", 0)
     else:  # a full manifest: every file's sha256
@@ -210,10 +219,11 @@ def read_pin(path: Path) -> Pin:
     if not all(isinstance(v, str) for v in groups.values()):
         raise f.error("groups", "expected a digest string per entry")
     if version == MANIFEST_SCHEMA:
-        return Pin(path, groups, files, None, None)
+        return Pin(path, groups, files, None, None, version)
     f.reject_unknown(_PIN_KEYS)
     eq = {k: f.obj(k).data for k in ("split", "cases", "descriptors", "whitening")}
-    for key, fields in _RECORD_KEYS.items():
+    records = {**_RECORD_KEYS, "cases": _CASE_RECORD_2} if version == 2 else _RECORD_KEYS
+    for key, fields in records.items():
         bad = next((k for k, v in eq[key].items() if not isinstance(v, dict) or set(v) != fields), None)
         if bad is not None:
             raise f.error(key, f"entry {bad!r} is not a record of {', '.join(sorted(fields))}", "re-pin")
@@ -229,7 +239,7 @@ def read_pin(path: Path) -> Pin:
         if rel not in sketches or sketches[rel].shape != (want["rows"], SKETCH_DIM):
             raise InputError(npz, f"no sketch of {want['rows']} rows for {rel}",
                              "re-pin: the .npz and .json belong together")
-    return Pin(path, groups, files, eq, sketches)
+    return Pin(path, groups, files, eq, sketches, version)
 
 
 def byte_differences(have: dict[str, str], want: dict[str, str]) -> list[str]:

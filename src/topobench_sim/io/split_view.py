@@ -135,6 +135,16 @@ def traversal_poses(split_dir: Path, names: list[str]) -> dict[str, Poses]:
     return out
 
 
+def factor_sources(split_dir: Path, names: list[str], model_id: str):
+    """What the named traversals' difficulty factors are measured from (`ambiguity.factors.FactorSources`):
+    their frames and meta.json, and the descriptors of `model_id` (the split's typing model)."""
+    from topobench_sim.ambiguity.factors import traversal_sources
+    from topobench_sim.io.traversal import read_traversal
+
+    travs = [read_traversal(Path(split_dir) / "traversals" / n, check_images=False) for n in names]
+    return traversal_sources(travs, {n: read_descriptors(split_dir, model_id, n)[0] for n in names})
+
+
 # The image files behind each live ImageSource, by an opaque number: the source (and so the view a
 # mapper gets) holds the number and a bound loader, never a path it could follow into the split. A
 # Python plug-in runs in this process and could still open any file it names; that it does not is the
