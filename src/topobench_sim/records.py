@@ -101,6 +101,13 @@ class Factors:
     condition_pair: tuple[str, str]
 
 
+# The numeric factors a case can be binned by (`transfer --bin-by`, the report) instead of its measured
+# AMBIGUITY (r, S⁻): Factors' fields, viewpoint_gap's two parts by their own names; and every factor drawn.
+AMBIGUITY = "ambiguity"
+NUMERIC_FACTORS: tuple[str, ...] = ("aliased_extent", "lateral_m", "yaw_deg", "spacing_ratio")
+FACTORS: tuple[str, ...] = NUMERIC_FACTORS + ("condition_pair",)
+
+
 @dataclass(frozen=True)
 class Case:
     """One benchmark case (one line of cases.jsonl). Map index k is the k-th keyframe of map + intermediate."""

@@ -8,7 +8,7 @@ import shutil
 import pytest
 from scipy.stats import beta
 
-from tests.conftest import EXAMPLE_SPLIT, topobench
+from tests.conftest import EXAMPLE_SPLIT, as_schema_2, topobench
 from topobench_sim.io.split import read_split, write_split_files
 from topobench_sim.records import Split
 
@@ -167,3 +167,56 @@ def test_runs_typed_by_other_models_are_refused_unless_re_typed(runs, tiny_split
     note = next(n for n in doc["notes"] if n.startswith("B's test cases re-typed with effnet-lite0-gem"))
     kept = int(note.split(": ")[1].split(" kept")[0])
     assert 0 < kept and sum(r["b"]["n"] for c in doc["comparisons"][:1] for r in c["bins"]) == kept
+
+
+def test_transfer_by_a_factor_bins_by_it(runs):
+    # The example split's aliased extents (tests/io/test_split.py): P.O. 0; A+P revisit-14 4, -17 7,
+    # -19 9; A.O. side-24 6, -27 9, -29 9. Default edges 0, 1, 2, 3, 5, 9. A at τ = 0.8 and B at 0.8 and
+    # at its own 0.2 (_a, _b): P.O. A 7/8, B 4/6 and 2/6; revisit-14 A 0/2, B 2/2 and 2/2; -17 and -19
+    # A 0/4, B 4/4 and 1/4 (only revisit-17-loop at 0.2); A.O. A 6/6, B 6/6 and 0/6.
+    from topobench_sim.scoring.rates import Rate
+    from topobench_sim.scoring.transfer import verdict
+
+    r = topobench("transfer", runs / "run-a", runs / "run-b", "--bin-by", "aliased_extent", "--out", runs / "by-extent")
+    assert r.returncode == 0, r.stderr
+    assert "Test cases in bins of aliased_extent (revisits and A.O. apart" in r.stdout
+
+    def row(by, label, a, b, own):
+        v, w = verdict(Rate(*a), Rate(*b)), verdict(Rate(*a), Rate(*own))
+        return f"| hand | aliased_extent of {by} | {label} | {_cell(*a)} | {_cell(*b)} | {v} | {_cell(*own)} | {w} |"
+
+    rows = [row("revisits", "[0, 1)", (7, 8), (4, 6), (2, 6)), row("revisits", "[3, 5)", (0, 2), (2, 2), (2, 2)),
+            row("revisits", "[5, 9]", (0, 4), (4, 4), (1, 4)), row("A.O.", "[5, 9]", (6, 6), (6, 6), (0, 6))]
+    assert [x.split(" | ")[5] for x in rows] == ["agree", "too few", "too few", "agree"]  # A against B at A's τ
+    table = r.stdout.split("## BLA_max\n")[1].strip().split("\n\n")[0]
+    assert table.splitlines()[2:] == rows, table
+    doc = json.loads((runs / "by-extent" / "transfer.json").read_text())
+    assert doc["bin_by"] == "aliased_extent" and doc["edges"]["r"] == [0, 1, 2, 3, 5, 9]
+    first = doc["comparisons"][0]["bins"][0]
+    assert (first["measure"], first["group"], first["label"]) == ("aliased_extent of revisits", "revisits", "[0, 1)")
+    # --edges replaces the defaults; the viewpoint gap bins revisits only (A.O. cases have none).
+    r = topobench("transfer", runs / "run-a", runs / "run-b", "--bin-by", "lateral_m", "--edges", "0,0.5")
+    assert r.returncode == 0, r.stderr
+    table = r.stdout.split("## BLA_max\n")[1].strip().split("\n\n")[0]
+    assert [x.split(" | ")[1:3] for x in table.splitlines()[2:]] == [["lateral_m of revisits", "[0, 0.5]"]]
+
+
+def test_binning_by_a_factor_refuses_what_cannot_be_binned(runs, tmp_path):
+    def refused(*args):
+        r = topobench("transfer", runs / "run-a", *args)
+        assert r.returncode == 2 and len(r.stderr.splitlines()) == 1, r
+        return r.stderr
+
+    assert "pass --bin-by FACTOR" in refused(runs / "run-b", "--edges", "0,1,9")
+    assert "pass --edges for the factor's edges" in refused(runs / "run-b", "--bin-by", "yaw_deg", "--r-edges", "0,1")
+    assert "ascending" in refused(runs / "run-b", "--bin-by", "yaw_deg", "--edges", "5,1")
+    r = topobench("transfer", runs / "run-a", runs / "run-b", "--bin-by", "condition_pair")  # argparse's refusal
+    assert r.returncode == 2 and "invalid choice: 'condition_pair'" in r.stderr
+    # A run over a split of schema 2 has no factors to bin by.
+    old = as_schema_2(EXAMPLE_SPLIT, tmp_path / "old")
+    results = json.loads((runs / "run-a" / "results.json").read_text())
+    results["params"]["splits"] = [str(old)]
+    shutil.copytree(runs / "run-a", tmp_path / "run-old")
+    (tmp_path / "run-old" / "results.json").write_text(json.dumps(results))
+    assert "store no difficulty factors (schema 2)" in refused(tmp_path / "run-old", "--bin-by", "spacing_ratio")
+    assert topobench("transfer", runs / "run-a", tmp_path / "run-old").returncode == 0  # by ambiguity it still works

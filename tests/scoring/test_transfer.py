@@ -1,12 +1,13 @@
-"""Transfer between two runs, the pure part: ambiguity bins, verdicts per bin, agreement share and
-Kendall's τ-b — on hand-worked numbers, and τ against scipy's independent implementation."""
+"""Transfer between two runs, the pure part: ambiguity bins and factor bins, verdicts per bin, agreement
+share and Kendall's τ-b — on hand-worked numbers, and τ against scipy's independent implementation."""
 
 import numpy as np
 import pytest
 from scipy.stats import beta, kendalltau
 
-from topobench_sim.records import CASE_TYPES, MeasureParams
-from topobench_sim.scoring.bins import Edges, bin_index, binned_counts, default_edges
+from topobench_sim.records import CASE_TYPES, Case, Factors, MeasureParams, SeqRef, ViewpointGap
+from topobench_sim.scoring.bins import (NOVEL, REVISIT, Edges, bin_index, binned_counts, binning_edges, case_value,
+                                        condition_label, default_edges, factor_edges, factor_value, given_edges)
 from topobench_sim.scoring.rates import Rate
 from topobench_sim.scoring.transfer import (AGREE, DIFFER, TOO_FEW, Scored, agreement, compare_bins, kendall_tau_b,
                                             verdict)
@@ -78,3 +79,51 @@ def test_kendall_tau_b_matches_scipy_with_ties():
             assert np.isnan(theirs)
         else:
             assert ours == pytest.approx(theirs, abs=1e-12)
+
+
+def test_default_factor_edges_come_from_the_measure():
+    assert factor_edges("aliased_extent").r == (0.0, 1.0, 2.0, 3.0, 5.0, 9.0)       # L − L_a + 1 = 9 at most
+    assert factor_edges("aliased_extent", MeasureParams(L=4, la=2)).r == (0.0, 1.0, 2.0, 3.0)
+    assert factor_edges("lateral_m").r == (0.0, 0.1, 0.25, 0.5, 1.0, 1.5)          # up to the ground-truth radius
+    assert factor_edges("yaw_deg", MeasureParams(gt_heading_deg=45.0)).s == (0.0, 5.0, 15.0, 30.0, 45.0)
+    e = factor_edges("spacing_ratio")
+    assert e.r == e.s == (0.0, 0.8, 0.95, 1.05, 1.25, np.inf) and e.by == "spacing_ratio"
+    assert binning_edges().by == "ambiguity" and e.name(REVISIT) == "spacing_ratio of revisits"
+    with pytest.raises(ValueError, match="unknown factor 'condition_pair'"):
+        factor_edges("condition_pair")
+    assert given_edges(None, None, "yaw_deg", [0, 10, 90]) == Edges((0.0, 10.0, 90.0), (0.0, 10.0, 90.0), "yaw_deg")
+    assert given_edges(None, None, "yaw_deg") is None
+
+
+def _case(ctype: str, factors: Factors | None, ratio: float | None = 0.95, s_minus: float | None = 0.5) -> Case:
+    ref = SeqRef("t", (0,))
+    return Case(id=ctype, env="e", type=ctype, variant="kidnapped", role="test", map=ref, intermediate=SeqRef("t", ()),
+                test=ref, gt=((0,),) if ctype != "A.O." else ((),), route_to_gt=(0.0,) if ctype != "A.O." else (),
+                s_plus=0.9, s_minus=s_minus, ratio=ratio if ctype != "A.O." else None, distractor=None, factors=factors)
+
+
+def test_case_values_by_factor():
+    f = Factors(3, ViewpointGap(0.4, 12.0), 1.1, ("day", "night"))
+    rev, ao = _case("A+P", f), _case("A.O.", Factors(5, None, None, ("day", "dusk")), s_minus=0.6)
+    assert [case_value(rev, by) for by in ("ambiguity", "aliased_extent", "lateral_m", "yaw_deg", "spacing_ratio")] == \
+        [0.95, 3.0, 0.4, 12.0, 1.1]
+    assert case_value(ao) == 0.6 and case_value(ao, "aliased_extent") == 5.0
+    assert all(np.isnan(case_value(ao, by)) for by in ("lateral_m", "yaw_deg", "spacing_ratio"))
+    assert np.isnan(factor_value(_case("P.O.", None), "aliased_extent"))  # a schema-2 case: in no bin
+    assert condition_label(rev) == "day → night" and condition_label(_case("P.O.", None)) is None
+
+
+def test_bins_of_a_factor_keep_revisits_and_ao_apart():
+    t = {name: CASE_TYPES.index(name) for name in CASE_TYPES}
+    # A: four P.O. at extent 0 (3 succeed), two A+P at extent 4 (none), three A.O. at extent 9 (all).
+    a = Scored(np.array([t["P.O."]] * 4 + [t["A+P"]] * 2 + [t["A.O."]] * 3), np.array([0.0] * 4 + [4.0] * 2 + [9.0] * 3),
+               np.array([True, True, True, False, False, False, True, True, True]))
+    b = Scored(np.array([t["A+P"], t["A.O."]]), np.array([1.0, 2.0]), np.array([True, False]))
+    rows = compare_bins(a, b, factor_edges("aliased_extent"))
+    got = [(r.measure, r.group, r.label, (r.a.k, r.a.n), (r.b.k, r.b.n)) for r in rows]
+    assert got == [("aliased_extent of revisits", REVISIT, "[0, 1)", (3, 4), (0, 0)),
+                   ("aliased_extent of revisits", REVISIT, "[1, 2)", (0, 0), (1, 1)),
+                   ("aliased_extent of revisits", REVISIT, "[3, 5)", (0, 2), (0, 0)),
+                   ("aliased_extent of A.O.", NOVEL, "[2, 3)", (0, 0), (0, 1)),
+                   ("aliased_extent of A.O.", NOVEL, "[5, 9]", (3, 3), (0, 0))]
+    assert rows[0].to_json()["group"] == "revisits" and rows[-1].to_json()["group"] == "A.O."

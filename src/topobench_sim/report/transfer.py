@@ -1,7 +1,7 @@
 """`topobench transfer RUN_A RUN_B`: does what a mapper scored on A's cases hold on B's (say: tuned
 on synthetic data, run on a robot)? For every mapper of both runs, at BLA_max and L_A.O.@90, each
 run at its own operating points and A's thresholds applied to B's test cases, accuracy in bins of
-measured ambiguity side by side with a verdict per bin, the share of bins that agree and Kendall's
+measured ambiguity (or of one difficulty factor, `--bin-by`) side by side with a verdict per bin, the share of bins that agree and Kendall's
 τ-b between the mappers' orderings (scoring/transfer.py); written as transfer.json, transfer.md
 and transfer.png."""
 
@@ -16,7 +16,7 @@ import numpy as np
 from topobench_sim.errors import InputError
 from topobench_sim.io.results import Results, load_predictions, read_results
 from topobench_sim.records import CASE_TYPES, REVISIT_TYPES, Case, MeasureParams
-from topobench_sim.scoring.bins import Edges, default_edges
+from topobench_sim.scoring.bins import AMBIGUITY, Edges, binning_edges, case_value
 from topobench_sim.scoring.success import success_matrix
 from topobench_sim.report.tables import _md
 from topobench_sim.scoring.transfer import A_ON_B, OWN, POINTS, Comparison, Scored, Transfer, compare_bins
@@ -63,14 +63,28 @@ def read_run_cases(run: Path) -> RunCases:
     return RunCases(run, res, cases, d, families[0], splits[0].params.measure)
 
 
+def _remeasured_extent(case: Case, src, measure: MeasureParams, route) -> Case:
+    """A re-typed case with its aliased extent measured again under the new descriptors (`src`); its
+    factors dropped where a revisit's routes cannot be measured (its worlds not rebuilt)."""
+    from topobench_sim.ambiguity.factors import case_extent
+
+    if case.factors is None:
+        return case
+    if case.is_revisit and route is None:
+        return replace(case, factors=None)
+    return replace(case, factors=replace(case.factors, aliased_extent=case_extent(case, src, measure, route)))
+
+
 def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
     """The run with its test cases re-typed by another model family (whitened on the split's own
-    training or map traversals): types, S⁻ and r measured again by the window kernel; windows that are
-    no case under it are left out."""
+    training or map traversals): types, S⁻, r and the aliased extent measured again by the window
+    kernel; windows that are no case under it are left out."""
+    from topobench_sim.ambiguity.factors import FactorSources
     from topobench_sim.ambiguity.rederive import rederive
+    from topobench_sim.check import SplitRoutes
     from topobench_sim.io.descriptors import read_descriptors
     from topobench_sim.io.split import read_split
-    from topobench_sim.io.split_view import case_traversals, traversal_poses
+    from topobench_sim.io.split_view import case_traversals, factor_sources, traversal_poses
     from topobench_sim.vpr.registry import name_of
     from topobench_sim.vpr.split_models import prepare_split_model
 
@@ -85,6 +99,9 @@ def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
         names = case_traversals(split)
         desc = {n: read_descriptors(root, model_id, n)[0] for n in names}
         poses = traversal_poses(Path(p), names)
+        src = factor_sources(Path(p), names, split.params.model) if any(c.factors for c in split.cases) else None
+        src = src and FactorSources(src.poses, src.travelled, desc, src.conditions)  # the new model's descriptors
+        routes = SplitRoutes(Path(p), split) if src is not None else None
         for c in split.cases:
             if c.role != "test":
                 continue
@@ -93,14 +110,16 @@ def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
                 dropped += 1
                 continue
             m = v.measure
-            kept.append(replace(c, type=v.type, s_plus=m.s_plus, s_minus=m.s_minus, ratio=m.ratio))
+            c = replace(c, type=v.type, s_plus=m.s_plus, s_minus=m.s_minus, ratio=m.ratio)
+            kept.append(c if src is None else _remeasured_extent(c, src, split.params.measure, routes.for_case(c)))
             d.append(split.params.d)
     note = f"B's test cases re-typed with {name} ({family}): {len(kept)} kept, {dropped} no case under it"
     return replace(run, cases=tuple(kept), d=np.array(d), family=family, note=note)
 
 
-def _scored(run: RunCases, mapper: str, tau: float) -> tuple[Scored, float]:
-    """A run's test cases at the grid threshold nearest `tau` for one mapper, and that threshold."""
+def _scored(run: RunCases, mapper: str, tau: float, by: str = AMBIGUITY) -> tuple[Scored, float]:
+    """A run's test cases at the grid threshold nearest `tau` for one mapper, valued by `by` (ambiguity or
+    a factor), and that threshold."""
     p = load_predictions(run.path, mapper)
     ti = int(np.argmin(np.abs(p.taus - tau)))
     index = {cid: i for i, cid in enumerate(p.case_ids)}
@@ -111,7 +130,7 @@ def _scored(run: RunCases, mapper: str, tau: float) -> tuple[Scored, float]:
     pred = p.pred[[index[c.id] for c in run.cases], ti:ti + 1]
     ok = success_matrix(pred, list(run.cases), run.d)[:, 0] if run.cases else np.zeros(0, bool)
     types = np.array([CASE_TYPES.index(c.type) for c in run.cases], dtype=np.int64)
-    values = np.array([(c.ratio if c.is_revisit else c.s_minus) for c in run.cases], dtype=float)  # None: NaN
+    values = np.array([case_value(c, by) for c in run.cases], dtype=float)  # undefined: NaN
     return Scored(types, values, ok), float(p.taus[ti])
 
 
@@ -134,8 +153,8 @@ def compare_runs(a: RunCases, b: RunCases, edges: Edges) -> Transfer:
             if tau_a is None:
                 missing.setdefault(f"A's {POINT_LABELS[point]} is undefined ({why_a}): no comparison at it", []).append(m)
                 continue
-            sa, tau_a = _scored(a, m, tau_a)
-            sb, tau_b = _scored(b, m, tau_a)
+            sa, tau_a = _scored(a, m, tau_a, edges.by)
+            sb, tau_b = _scored(b, m, tau_a, edges.by)
             comparisons.append(Comparison(m, point, A_ON_B, tau_a, tau_b, sa.figures(), sb.figures(),
                                           compare_bins(sa, sb, edges)))
             own_b, why_b = _point(b.results.mappers[m], point)
@@ -143,7 +162,7 @@ def compare_runs(a: RunCases, b: RunCases, edges: Edges) -> Transfer:
                 missing.setdefault(f"B's {POINT_LABELS[point]} is undefined ({why_b}): only A's thresholds on B",
                                    []).append(m)
                 continue
-            sb, own_b = _scored(b, m, own_b)
+            sb, own_b = _scored(b, m, own_b, edges.by)
             comparisons.append(Comparison(m, point, OWN, tau_a, own_b, sa.figures(), sb.figures(),
                                           compare_bins(sa, sb, edges)))
     if not comparisons:
@@ -152,23 +171,31 @@ def compare_runs(a: RunCases, b: RunCases, edges: Edges) -> Transfer:
                          "A needs validation cases of every type (its thresholds are applied to B)")
     if not any(r.a.n and r.b.n for c in comparisons for r in c.bins):
         why = f" ({b.note})" if b.note else ""
-        raise InputError(b.path, f"no ambiguity bin holds test cases of both {a.name} and {b.name}{why}",
-                         "check the runs' test cases and the bin edges (--r-edges, --s-edges)")
+        what = "ambiguity bin" if edges.by == AMBIGUITY else f"bin of {edges.by}"
+        raise InputError(b.path, f"no {what} holds test cases of both {a.name} and {b.name}{why}",
+                         "check the runs' test cases and the bin edges (--r-edges, --s-edges, --edges)")
     notes = [n for n in (a.note, b.note) if n] + [f"{', '.join(ms)}: {why}" for why, ms in missing.items()]
     return Transfer(str(a.path), str(b.path), edges, tuple(comparisons), tuple(notes))
 
 
 def transfer(run_a: Path, run_b: Path, *, edges: Edges | None = None, retype: bool = False,
-             progress: bool = True) -> Transfer:
-    """Compare two runs (the Python API of `topobench transfer`). Both runs' splits must be typed by one
-    model family (else refused; `retype` re-types B's test cases with A's model instead)."""
+             progress: bool = True, by: str = AMBIGUITY) -> Transfer:
+    """Compare two runs (the Python API of `topobench transfer`), in bins of measured ambiguity or of the
+    numeric factor `by` (given `edges` or its defaults). Both runs' splits must be typed by one model
+    family (else refused; `retype` re-types B's test cases with A's model instead)."""
     a, b = read_run_cases(Path(run_a)), read_run_cases(Path(run_b))
+    edges = edges or binning_edges(by, a.measure)
+    if edges.by != AMBIGUITY:
+        for run in (a, b):
+            if any(c.factors is None for c in run.cases):
+                raise InputError(run.path, "its splits store no difficulty factors (schema 2)",
+                                 "regenerate the split with this topobench, or bin by ambiguity")
     if a.family != b.family:
         if not retype:
             raise InputError(b.path, f"its splits were typed with {b.family}, those of {a.path} with {a.family}",
                              "pass --retype to re-type B's cases with A's model")
         b = retyped(b, a.family, progress)
-    return compare_runs(a, b, edges or default_edges(a.measure))
+    return compare_runs(a, b, edges)
 
 
 def _cell(rate) -> str:
@@ -183,8 +210,10 @@ def _tau(x: float | None) -> str:
 def transfer_markdown(t: Transfer) -> str:
     """Per operating point, one row per mapper and bin: A, B at A's threshold and B at its own, with
     verdicts; then the agreement shares and Kendall's τ-b; then the notes."""
+    what = ("measured ambiguity (r = S⁻/S⁺ for revisits, S⁻ for A.O.)" if t.edges.by == AMBIGUITY
+            else f"{t.edges.by} (revisits and A.O. apart; docs/protocol.md, \"Why is a case hard?\")")
     out = [f"# Transfer: A = {t.run_a}, B = {t.run_b}\n",
-           "Test cases in bins of measured ambiguity (r = S⁻/S⁺ for revisits, S⁻ for A.O.), k/n with 95% "
+           f"Test cases in bins of {what}, k/n with 95% "
            f"Jeffreys intervals. Verdict: agree (intervals overlap), differ, or too few (n < 5 in either run)."]
     for point in POINTS:
         rows = []
@@ -224,14 +253,17 @@ def summary_markdown(t: Transfer) -> str:
 
 
 def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) -> list[Path]:
-    """Accuracy against measured ambiguity, one row per mapper, columns revisits (r) and A.O. (S⁻) at
-    each operating point: A, B at A's threshold and B at its own, 95% intervals as bands."""
+    """Accuracy against measured ambiguity (or the factor binned by), one row per mapper, columns
+    revisits (r) and A.O. (S⁻) at each operating point — for a factor, the groups it has bins of: A, B
+    at A's threshold and B at its own, 95% intervals as bands."""
     from topobench_sim.report.plots import _pyplot, save_figure
     from topobench_sim.scoring.bins import NOVEL, REVISIT, bin_label
 
     plt = _pyplot()
     mappers = list(dict.fromkeys(c.mapper for c in t.comparisons))
-    cols = [(p, m) for p in POINTS for m in (REVISIT, NOVEL)]
+    groups = [g for g in (REVISIT, NOVEL) if t.edges.by == AMBIGUITY or any(r.group == g for c in t.comparisons
+                                                                         for r in c.bins)] or [REVISIT]
+    cols = [(p, m) for p in POINTS for m in groups]
     fig, axes = plt.subplots(len(mappers), len(cols), figsize=(3.3 * len(cols), 2.4 * len(mappers) + 0.6),
                              squeeze=False, sharey=True)
     series = (("A", A_ON_B, "a", "C0"), ("B at A's τ", A_ON_B, "b", "C3"), ("B at B's τ", OWN, "b", "C2"))
@@ -247,7 +279,7 @@ def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) 
                 y, lo, hi = (np.full(len(x), np.nan) for _ in range(3))
                 for r in c.bins:
                     rate = getattr(r, side)
-                    if r.measure == measure and rate.n:
+                    if r.group == measure and rate.n:
                         k = int(np.searchsorted(e, r.low))
                         y[k], (lo[k], hi[k]) = rate.rate, rate.ci
                 dx = x + 0.22 * (n - 1)
@@ -257,8 +289,9 @@ def transfer_figure(t: Transfer, path: Path, formats: Sequence[str] = ("png",)) 
             ax.set_ylim(-0.02, 1.02)
             ax.grid(alpha=0.3)
             if i == 0:
-                ax.set_title(f"{POINT_LABELS[point]}: {'revisits by r' if measure == REVISIT else 'A.O. by S⁻'}",
-                             fontsize=9)
+                by = ({REVISIT: "revisits by r", NOVEL: "A.O. by S⁻"}[measure] if t.edges.by == AMBIGUITY
+                      else t.edges.name(measure))
+                ax.set_title(f"{POINT_LABELS[point]}: {by}", fontsize=9)
             if j == 0:
                 ax.set_ylabel(f"{mapper}\ntest accuracy", fontsize=8)
     axes[0][0].legend(fontsize=7, loc="lower left")

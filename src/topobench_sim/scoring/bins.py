@@ -1,6 +1,7 @@
 """Bins of measured ambiguity: revisit cases by their ratio r = S⁻/S⁺, A.O. cases by their
 distractor score S⁻ (DESIGN §3), with edges from the type definitions (α and τ_a), and the
-successes k out of n cases in each bin. Pure: numpy only."""
+successes k out of n cases in each bin — or, instead of ambiguity, by one of a case's difficulty
+factors (docs/protocol.md, "Why is a case hard?"), revisits and A.O. cases still apart. Pure: numpy only."""
 
 from __future__ import annotations
 
@@ -9,18 +10,21 @@ from typing import Sequence
 
 import numpy as np
 
-from topobench_sim.records import CASE_TYPES, NOVEL_TYPES, MeasureParams
+from topobench_sim.records import AMBIGUITY, CASE_TYPES, NOVEL_TYPES, NUMERIC_FACTORS, Case, MeasureParams
 
-REVISIT, NOVEL = "r", "S⁻"   # the measure that places a case in a bin
+REVISIT, NOVEL = "r", "S⁻"   # the measure that places a case in a bin (and the group: revisits, A.O.)
+GROUP_NAMES = {REVISIT: "revisits", NOVEL: "A.O."}
 
 
 @dataclass(frozen=True)
 class Edges:
-    """Ascending bin edges for revisits (by r) and for A.O. cases (by S⁻). Every bin is [low, high)
-    but the last, which is [low, high]; a case outside every bin is in none."""
+    """Ascending bin edges for revisits (`r`) and for A.O. cases (`s`): of r and S⁻ when `by` is
+    AMBIGUITY, else of the numeric factor `by` for both. Every bin is [low, high) but the last, which
+    is [low, high]; a case outside every bin is in none."""
 
     r: tuple[float, ...]
     s: tuple[float, ...]
+    by: str = AMBIGUITY
 
     def __post_init__(self) -> None:
         for name, e in (("r", self.r), ("s", self.s)):
@@ -31,6 +35,10 @@ class Edges:
         """The edges of one measure (REVISIT or NOVEL)."""
         return self.r if measure == REVISIT else self.s
 
+    def name(self, group: str) -> str:
+        """What bins a group (REVISIT or NOVEL): 'r' or 'S⁻', or e.g. 'aliased_extent of revisits'."""
+        return group if self.by == AMBIGUITY else f"{self.by} of {GROUP_NAMES[group]}"
+
 
 def default_edges(measure: MeasureParams = MeasureParams()) -> Edges:
     """r: 0, 0.5, 0.7, α, 1, 1.25, ∞ (A+P from α on, P.O. below it; r > 1 when a look-alike beats the
@@ -40,12 +48,67 @@ def default_edges(measure: MeasureParams = MeasureParams()) -> Edges:
     return Edges(tuple(float(x) for x in r), tuple(float(x) for x in s))
 
 
-def given_edges(r: Sequence[float] | None, s: Sequence[float] | None) -> Edges | None:
-    """Edges from what a user gave (either measure may be left to the defaults), or None for none given."""
+def given_edges(r: Sequence[float] | None, s: Sequence[float] | None, by: str = AMBIGUITY,
+                edges: Sequence[float] | None = None) -> Edges | None:
+    """Edges from what a user gave — for ambiguity, r and S⁻ edges (either may be left to the defaults);
+    for a factor, its edges for both groups — or None for none given."""
+    if by != AMBIGUITY:
+        if edges is None:
+            return None
+        e = tuple(float(x) for x in edges)
+        return Edges(e, e, by)
     if r is None and s is None:
         return None
     d = default_edges()
     return Edges(tuple(float(x) for x in (r if r is not None else d.r)), tuple(float(x) for x in (s if s is not None else d.s)))
+
+
+def factor_edges(by: str, measure: MeasureParams = MeasureParams()) -> Edges:
+    """Default edges of a numeric factor, for both groups. aliased_extent: 0, 1, 2, 3, 5, L − L_a + 1
+    (0 is P.O.; the last bin closed at the most there can be); lateral_m: 0, 0.1, 0.25, 0.5, 1, and the
+    ground-truth radius 1.5 m; yaw_deg: 0, 5, 15, 30, 60, and the ground-truth heading limit 90°;
+    spacing_ratio: 0, 0.8, 0.95, 1.05, 1.25, ∞ (1 = the same keyframe spacing as the map)."""
+    top = measure.L - measure.la + 1
+    edges = {"aliased_extent": sorted({*(e for e in (0, 1, 2, 3, 5) if e < top), max(top, 1)}),
+             "lateral_m": sorted({*(e for e in (0.0, 0.1, 0.25, 0.5, 1.0) if e < measure.gt_radius), measure.gt_radius}),
+             "yaw_deg": sorted({*(e for e in (0.0, 5.0, 15.0, 30.0, 60.0) if e < measure.gt_heading_deg),
+                                measure.gt_heading_deg}),
+             "spacing_ratio": [0.0, 0.8, 0.95, 1.05, 1.25, np.inf]}
+    if by not in edges:
+        raise ValueError(f"unknown factor {by!r}; bin by one of {', '.join(NUMERIC_FACTORS)}")
+    e = tuple(float(x) for x in edges[by])
+    return Edges(e, e, by)
+
+
+def binning_edges(by: str = AMBIGUITY, measure: MeasureParams = MeasureParams()) -> Edges:
+    """The default edges for binning by ambiguity (`default_edges`) or by a numeric factor (`factor_edges`)."""
+    return default_edges(measure) if by == AMBIGUITY else factor_edges(by, measure)
+
+
+def factor_value(case: Case, by: str) -> float:
+    """A case's value of a numeric factor (NaN where it has none: no factors stored, or no viewpoint gap)."""
+    f = case.factors
+    if by not in NUMERIC_FACTORS:
+        raise ValueError(f"unknown factor {by!r}; use one of {', '.join(NUMERIC_FACTORS)}")
+    if f is None:
+        return float("nan")
+    if by in ("lateral_m", "yaw_deg"):
+        return float("nan") if f.viewpoint_gap is None else float(getattr(f.viewpoint_gap, by))
+    value = getattr(f, by)
+    return float("nan") if value is None else float(value)
+
+
+def case_value(case: Case, by: str = AMBIGUITY) -> float:
+    """What bins a case: r (revisits) or S⁻ (A.O.) for AMBIGUITY, else the factor's value; NaN where undefined."""
+    if by != AMBIGUITY:
+        return factor_value(case, by)
+    value = case.ratio if case.is_revisit else case.s_minus
+    return float("nan") if value is None else float(value)
+
+
+def condition_label(case: Case) -> str | None:
+    """'day → dusk': a case's condition pair (map, test), or None without factors."""
+    return None if case.factors is None else " → ".join(case.factors.condition_pair)
 
 
 def case_measure(types: np.ndarray) -> np.ndarray:

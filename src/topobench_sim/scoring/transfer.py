@@ -2,7 +2,7 @@
 mapper's accuracy agree within the 95% intervals, and do the mappers come out in the same order?
 
 Per mapper and operating point, test cases of each run at a threshold are put in bins of measured
-ambiguity (scoring/bins.py); each bin gets A's and B's k/n with Jeffreys intervals and a verdict:
+ambiguity, or of one difficulty factor (scoring/bins.py); each bin gets A's and B's k/n with Jeffreys intervals and a verdict:
 `too few` when either run has fewer than 5 cases in it, `agree` when the two intervals overlap,
 `differ` when they do not. Across mappers, Kendall's τ-b (ties counted, as scipy's default) between
 the orderings by BLA and by each type's accuracy. Pure: numpy only."""
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from topobench_sim.records import CASE_TYPES
-from topobench_sim.scoring.bins import NOVEL, REVISIT, Edges, bin_label, binned_counts, case_measure
+from topobench_sim.scoring.bins import GROUP_NAMES, NOVEL, REVISIT, Edges, bin_label, binned_counts, case_measure
 from topobench_sim.scoring.rates import Figures, Rate, figures
 
 MIN_CASES = 5                 # a bin with fewer cases in either run is `too few` to judge
@@ -26,8 +26,8 @@ AGREE, DIFFER, TOO_FEW = "agree", "differ", "too few"
 
 @dataclass(frozen=True)
 class Scored:
-    """One run's test cases at one threshold: type (index into CASE_TYPES), measured ambiguity (r for
-    revisits, S⁻ for A.O.; NaN where undefined) and success."""
+    """One run's test cases at one threshold: type (index into CASE_TYPES), the value that bins them
+    (measured ambiguity — r for revisits, S⁻ for A.O. — or a factor; NaN where undefined) and success."""
 
     types: np.ndarray
     values: np.ndarray
@@ -49,7 +49,8 @@ def verdict(a: Rate, b: Rate, min_cases: int = MIN_CASES) -> str:
 
 @dataclass(frozen=True)
 class BinRow:
-    """One bin of one measure: A's and B's successes in it, and the verdict."""
+    """One bin of one measure: A's and B's successes in it, and the verdict. `measure` names what bins
+    it ('r', 'S⁻', or e.g. 'aliased_extent of revisits'), `group` the cases (REVISIT or NOVEL)."""
 
     measure: str
     low: float
@@ -58,6 +59,7 @@ class BinRow:
     a: Rate
     b: Rate
     verdict: str
+    group: str = REVISIT
 
     @property
     def label(self) -> str:
@@ -65,13 +67,14 @@ class BinRow:
         return bin_label(self.low, self.high, self.last)
 
     def to_json(self) -> dict:
-        """{"measure", "low", "high" (null for ∞), "label", "a", "b", "verdict"}."""
-        return {"measure": self.measure, "low": self.low, "high": None if np.isinf(self.high) else self.high,
+        """{"measure", "group", "low", "high" (null for ∞), "label", "a", "b", "verdict"}."""
+        return {"measure": self.measure, "group": GROUP_NAMES[self.group], "low": self.low, "high": None if np.isinf(self.high) else self.high,
                 "label": self.label, "a": self.a.to_json(), "b": self.b.to_json(), "verdict": self.verdict}
 
 
 def compare_bins(a: Scored, b: Scored, edges: Edges, min_cases: int = MIN_CASES) -> tuple[BinRow, ...]:
-    """Every bin that holds a test case of either run, revisits (by r) first, then A.O. (by S⁻)."""
+    """Every bin that holds a test case of either run, revisits (by r, or the factor) first, then A.O.
+    (by S⁻, or the factor)."""
     rows = []
     ma, mb = case_measure(a.types), case_measure(b.types)
     for measure in (REVISIT, NOVEL):
@@ -81,8 +84,8 @@ def compare_bins(a: Scored, b: Scored, edges: Edges, min_cases: int = MIN_CASES)
         for i in range(len(e) - 1):
             if na[i] or nb[i]:
                 ra, rb = Rate(int(ka[i]), int(na[i])), Rate(int(kb[i]), int(nb[i]))
-                rows.append(BinRow(measure, float(e[i]), float(e[i + 1]), i == len(e) - 2, ra, rb,
-                                   verdict(ra, rb, min_cases)))
+                rows.append(BinRow(edges.name(measure), float(e[i]), float(e[i + 1]), i == len(e) - 2, ra, rb,
+                                   verdict(ra, rb, min_cases), measure))
     return tuple(rows)
 
 
@@ -178,7 +181,7 @@ class Transfer:
 
     def to_json(self) -> dict:
         """The body of transfer.json."""
-        return {"run_a": self.run_a, "run_b": self.run_b, "min_cases": MIN_CASES,
-                "edges": {"r": [None if np.isinf(x) else x for x in self.edges.r], "s": list(self.edges.s)},
+        return {"run_a": self.run_a, "run_b": self.run_b, "min_cases": MIN_CASES, "bin_by": self.edges.by,
+                "edges": {k: [None if np.isinf(x) else x for x in e] for k, e in (("r", self.edges.r), ("s", self.edges.s))},
                 "notes": list(self.notes), "summary": self.summary(),
                 "comparisons": [c.to_json() for c in self.comparisons]}
