@@ -19,6 +19,7 @@ def test_report_merges_two_runs(tmp_path):
     for row in ("| gm@run-a |", "| sm-med@run-b |", "| pbu@run-b |"):
         assert row in table
     page = (out / "index.html").read_text()
-    assert page.count("<tr>") == 4 and page.count("data:image/png;base64,") >= 2
+    table_ii = page.split("<h2>Table II</h2>")[1].split("<h2>")[0]
+    assert table_ii.count("<tr>") == 4 and page.count("data:image/png;base64,") >= 3
     assert (out / "curves.png").read_bytes()[:4] == b"\x89PNG"
     assert any(p.name.startswith("failures-") for p in out.iterdir())

@@ -26,5 +26,5 @@ def run(args: argparse.Namespace) -> int:
 
     table, strips = write_report(args.runs, args.out, args.title, args.worst, args.force, figure_formats(args.format))
     print(table, end="")
-    print(f"\nwrote {args.out}/index.html, table.md, table.tex, curves, ambiguity and {strips} failure strips")
+    print(f"\nwrote {args.out}/index.html, table.md, table.tex, curves, ambiguity, factors and {strips} failure strips")
     return 0

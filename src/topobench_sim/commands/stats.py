@@ -16,7 +16,7 @@ PARENTS = (FORCE, QUIET)
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("splits", type=Path, nargs="+")
-    p.add_argument("--out", type=Path, default=None, help="folder for stats.md and ratios.png")
+    p.add_argument("--out", type=Path, default=None, help="folder for stats.md, ratios.png and factors.png")
     p.add_argument("--format", default="png", help="figure formats, comma-separated: png, pdf, svg")
     p.add_argument("--agreement", default=None, metavar="MODEL",
                    help="re-type every case with this second VPR model and print the type confusion")
@@ -28,5 +28,5 @@ def run(args: argparse.Namespace) -> int:
     print(write_stats(args.splits, args.out, args.agreement, args.force, progress=not args.quiet,
                       formats=figure_formats(args.format)), end="")
     if args.out is not None:
-        print(f"\nwrote {args.out}/stats.md, ratios and one case of each type per split (cases-*)")
+        print(f"\nwrote {args.out}/stats.md, ratios, factors and one case of each type per split (cases-*)")
     return 0

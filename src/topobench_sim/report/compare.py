@@ -111,22 +111,30 @@ img{{max-width:100%}} h3{{margin-bottom:4px}}</style></head><body>
 """
 
 
-def ambiguity_figure(runs: Sequence[Path], path: Path, formats=("png",)) -> list[Path]:
-    """Accuracy at BLA_max against measured ambiguity for every mapper of every run, one row per split."""
+def bla_max_decisions(runs: Sequence[Path]) -> tuple[dict, dict]:
+    """The runs' splits ({name: (cases, d, measure)}) and every mapper's answer per case at its BLA_max
+    threshold ({mapper: {case id: answer}}; mappers without one are left out)."""
     from topobench_sim.io.split import read_split
-    from topobench_sim.report.ambiguity import accuracy_vs_ambiguity
 
     splits, decisions = {}, {}
     for run in runs:
         res = read_results(run)
         for p in res.params.get("splits", []):
             s = read_split(Path(p))
-            splits[s.params.name] = (s.cases, s.params.d)
+            splits[s.params.name] = (s.cases, s.params.d, s.params.measure)
         for name, doc in res.mappers.items():
             tau = (doc["operating_points"].get("bla_max") or {}).get("tau")
             if tau is not None:
                 decisions[name if len(runs) == 1 else f"{name}@{Path(run).name}"] = load_predictions(run, name).at(tau)
-    return accuracy_vs_ambiguity(splits, decisions, path, formats)
+    return splits, decisions
+
+
+def ambiguity_figure(runs: Sequence[Path], path: Path, formats=("png",)) -> list[Path]:
+    """Accuracy at BLA_max against measured ambiguity for every mapper of every run, one row per split."""
+    from topobench_sim.report.ambiguity import accuracy_vs_ambiguity
+
+    splits, decisions = bla_max_decisions(runs)
+    return accuracy_vs_ambiguity({k: v[:2] for k, v in splits.items()}, decisions, path, formats)
 
 
 def different_sources(runs: Sequence[Path]) -> bool:
@@ -141,11 +149,12 @@ def different_sources(runs: Sequence[Path]) -> bool:
 def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim report", worst: int = 4,
                  force: bool = False, formats=("png",)) -> tuple[str, int]:
     """The report folder of one or more runs: table.md, table.tex, the curves, accuracy against
-    ambiguity, a failure strip per mapper, for two runs of different sources the transfer from the
+    ambiguity and against the difficulty factors (factors.png, factors.md), a failure strip per mapper, for two runs of different sources the transfer from the
     first to the second (report/transfer.py), and index.html with all of them; returns (the Markdown
     table, the number of strips)."""
     from topobench_sim.io.atomic import staged_dir
     from topobench_sim.report.curves import curves_png
+    from topobench_sim.report.factors import factor_section
     from topobench_sim.report.tables import table_ii_latex, table_ii_markdown
     from topobench_sim.report.transfer import transfer_section
 
@@ -157,6 +166,7 @@ def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim r
         curves_png(summaries_from_docs(docs), {k: d.get("score_range") for k, d in docs.items()}, tmp / "curves.png",
                    {k: d.get("score_label") for k, d in docs.items()}, formats)
         ambiguity_figure(runs, tmp / "ambiguity.png", formats)
+        factors = factor_section(*bla_max_decisions(runs), tmp, formats)
         strips = []
         for run in runs:
             for name in merged_mappers([run]):  # every mapper the run scored, built-in or external
@@ -164,7 +174,7 @@ def write_report(runs: Sequence[Path], out: Path, title: str = "TOPO-Bench-Sim r
                 strip = failure_strip(worst_failures(run, name, worst), tmp / f"failures-{label}.png")
                 if strip is not None:
                     strips.append((label, strip))
-        sections = transfer_section(runs[0], runs[1], tmp, formats) if different_sources(runs) else ""
+        sections = factors + (transfer_section(runs[0], runs[1], tmp, formats) if different_sources(runs) else "")
         files = tuple(sorted(p.name for p in tmp.iterdir() if p.suffix in (".md", ".tex", ".json")))
         (tmp / "index.html").write_text(html_page(title, table, tmp / "curves.png", strips, tmp / "ambiguity.png",
                                                   sections, files), encoding="utf-8")

@@ -1,5 +1,5 @@
-"""Dataset statistics: the paper's dataset table (environments, setting, cases per type) and the
-distribution of measured ambiguity per type, as Markdown and a plot."""
+"""Dataset statistics: the paper's dataset table (environments, setting, cases per type), the
+distribution of measured ambiguity per type and of the difficulty factors, as Markdown and plots."""
 
 from __future__ import annotations
 
@@ -173,7 +173,8 @@ def agreement_markdown(confusion: np.ndarray, typing_model: str, other_model: st
 def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progress: bool = True) -> tuple[str, dict]:
     """The statistics page of one or more splits: cases per environment and type, the measured
     ambiguity, every judged window by outcome (from each split's generation report), and with
-    `agreement` the type confusion under that second model. Returns (Markdown, cases per split name)."""
+    `agreement` the type confusion under that second model. Returns (Markdown, {split name: (cases,
+    measurement constants)})."""
     from topobench_sim.io.generation_report import read_generation_report
     from topobench_sim.io.split import read_split
 
@@ -181,8 +182,11 @@ def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progre
     table = dataset_table([(s.params.name, s.recipe.get("setting", "indoor"), s.cases) for _, s in splits])
     reports = [(s, read_generation_report(path)) for path, s in splits]
     notes = "".join(f"\n{s.params.name}: {n}\n" for s, rep in reports if rep for n in rep.details.get("validation", []))
+    from topobench_sim.report.factors import factor_table
+
     text = (f"## Cases\n\n{table}\n\n## Roles\n\n{roles_table([(s.params.name, s.cases) for _, s in splits])}\n{notes}"
-            f"\n## Measured ambiguity\n\n{ratio_table([c for _, s in splits for c in s.cases])}\n")
+            f"\n## Measured ambiguity\n\n{ratio_table([c for _, s in splits for c in s.cases])}\n"
+            f"\n## Difficulty factors\n\n{factor_table([(s.params.name, s.cases) for _, s in splits])}\n")
     for s, rep in reports:
         if rep is not None:
             text += f"\n## Windows of {s.params.name}\n\n{windows_table(rep.to_json())}\n"
@@ -198,24 +202,27 @@ def split_stats(split_dirs: Sequence[Path], agreement: str | None = None, progre
             desc = {n: read_descriptors(root, model_id, n)[0] for n in names}
             conf = type_confusion(s.cases, traversal_poses(path, names), desc, s.params.measure)
             text += f"\n## Type agreement of {s.params.name}\n\n{agreement_markdown(conf, s.params.model, model_id)}\n"
-    return text, {s.params.name: s.cases for _, s in splits}
+    return text, {s.params.name: (s.cases, s.params.measure) for _, s in splits}
 
 
 def write_stats(split_dirs: Sequence[Path], out: Path | None, agreement: str | None = None, force: bool = False,
                 progress: bool = True, formats=("png",)) -> str:
-    """The statistics page (see `split_stats`), and with `out` a folder with stats.md, ratios.png and,
-    per split, cases-<name>.png: one case of each type (report/cases.py)."""
-    text, cases = split_stats(split_dirs, agreement, progress)
+    """The statistics page (see `split_stats`), and with `out` a folder with stats.md, ratios.png,
+    factors.png (the difficulty factors per type, report/factors.py) and, per split, cases-<name>.png:
+    one case of each type (report/cases.py)."""
+    text, splits = split_stats(split_dirs, agreement, progress)
     if out is not None:
         from topobench_sim.io.atomic import staged_dir
         from topobench_sim.report.cases import case_types_figure
+        from topobench_sim.report.factors import factor_histograms
 
         with staged_dir(out, force) as tmp:
             figures = []
-            for path, name in zip(split_dirs, cases):
+            for path, name in zip(split_dirs, splits):
                 case_types_figure(Path(path), tmp / f"cases-{name}.png", formats)
                 figures.append(f"![one case of each type]({f'cases-{name}.png'})")
-            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n\n" + "\n".join(figures) + "\n",
-                                          encoding="utf-8")
-            ratio_histograms(cases, tmp / "ratios.png", formats)
+            (tmp / "stats.md").write_text(text + "\n![ratios](ratios.png)\n\n![difficulty factors](factors.png)\n\n"
+                                          + "\n".join(figures) + "\n", encoding="utf-8")
+            ratio_histograms({name: cases for name, (cases, _) in splits.items()}, tmp / "ratios.png", formats)
+            factor_histograms(splits, tmp / "factors.png", formats)
     return text

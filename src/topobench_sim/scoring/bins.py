@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from topobench_sim.records import AMBIGUITY, CASE_TYPES, NOVEL_TYPES, NUMERIC_FACTORS, Case, MeasureParams
+from topobench_sim.records import AMBIGUITY, CASE_TYPES, FACTORS, NOVEL_TYPES, NUMERIC_FACTORS, Case, MeasureParams
 
 REVISIT, NOVEL = "r", "S⁻"   # the measure that places a case in a bin (and the group: revisits, A.O.)
 GROUP_NAMES = {REVISIT: "revisits", NOVEL: "A.O."}
@@ -141,3 +141,38 @@ def bin_label(lo: float, hi: float, last: bool) -> str:
     """'[0.5, 0.7)', '[1.25, ∞)', '[0.8, 1]'."""
     high = "∞" if np.isinf(hi) else f"{hi:g}"
     return f"[{lo:g}, {high}{']' if last and not np.isinf(hi) else ')'}"
+
+
+@dataclass(frozen=True)
+class FactorBin:
+    """The cases of one group (REVISIT or NOVEL) in one bin of one factor, and how many succeeded."""
+
+    factor: str
+    group: str
+    label: str   # '[0, 1)', or a condition pair 'day → dusk'
+    k: int
+    n: int
+
+
+def factor_bins(cases: Sequence[Case], success: np.ndarray, measure: MeasureParams = MeasureParams(),
+                factors: Sequence[str] = FACTORS) -> list[FactorBin]:
+    """Per factor, revisits then A.O. cases: the successes k of n cases in every bin that holds one —
+    numeric factors in their default edges (`factor_edges`), condition pairs one bin each (sorted).
+    A case without the factor (no factors stored; no viewpoint gap) is in no bin of it."""
+    ok = np.asarray(success, dtype=bool)
+    revisit = np.array([c.is_revisit for c in cases], dtype=bool)
+    out = []
+    for factor in factors:
+        for group, member in ((REVISIT, revisit), (NOVEL, ~revisit)):
+            if factor == "condition_pair":
+                labels = [condition_label(c) if m else None for c, m in zip(cases, member)]
+                for lab in sorted({x for x in labels if x is not None}):
+                    hit = np.array([x == lab for x in labels], dtype=bool)
+                    out.append(FactorBin(factor, group, lab, int(np.sum(hit & ok)), int(np.sum(hit))))
+                continue
+            e = factor_edges(factor, measure).of(group)
+            values = np.array([factor_value(c, factor) for c in cases], dtype=float)
+            k, n = binned_counts(values[member], ok[member], e)
+            out += [FactorBin(factor, group, bin_label(e[i], e[i + 1], i == len(e) - 2), int(k[i]), int(n[i]))
+                    for i in range(len(n)) if n[i]]
+    return out
