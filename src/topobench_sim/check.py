@@ -191,7 +191,7 @@ class SplitRoutes:
         self.note: str | None = None
         self._worlds: dict[str, SceneRecipe] | None = None
         self._s: dict[str, np.ndarray] = {}
-        self._oracles: dict[str, object] = {}
+        self._oracles: dict[str, object] = {}  # env → its route function, each route search reused
         if "scenes" in split.recipe:
             self._worlds = self._world_recipes()
 
@@ -230,14 +230,20 @@ class SplitRoutes:
                     out[env] = world
         return out
 
-    def _oracle(self, env: str):
-        """The route oracle of one environment, the last two kept (cases come grouped by environment)."""
+    def _route(self, env: str) -> RouteFn:
+        """The route function of one environment on its rebuilt floor plan, to every frame of the traversals
+        its cases use (`oracle_route`: one route search per member, reused by the environment's cases);
+        the last two kept (cases come grouped by environment)."""
+        from topobench_sim.io.traversal import read_frames
         from topobench_sim.world import GeodesicOracle, build_world
 
         if env not in self._oracles:
             while len(self._oracles) >= 2:
                 self._oracles.pop(next(iter(self._oracles)))
-            self._oracles[env] = GeodesicOracle(build_world(self._worlds[env]).free)
+            names = sorted({t for c in self.split.cases if c.env == env for t in (c.map.traversal, c.test.traversal)})
+            xy = [[f.x, f.y] for n in names
+                  for f in read_frames(self.split_dir / "traversals" / n / "frames.csv", check_images=False)]
+            self._oracles[env] = oracle_route(GeodesicOracle(build_world(self._worlds[env]).free), np.array(xy))
         return self._oracles[env]
 
     def unknown_environment(self, case: Case) -> str | None:
@@ -263,7 +269,7 @@ class SplitRoutes:
         if self._worlds is not None:
             if self.unknown_environment(case):
                 return None
-            return oracle_route(self._oracle(case.env))
+            return self._route(case.env)
         if "scenes" in self.split.recipe:
             return None
         return travelled_route(case, {n: self._travelled(n) for n in (case.map.traversal, case.intermediate.traversal)})

@@ -154,3 +154,27 @@ def test_spacing_ratio_by_hand():
     assert spacing_ratio(np.array([0.0, 1.0, 2.5]), np.array([0.0, 0.75, 1.5])) == pytest.approx(1.25 / 0.75)
     assert spacing_ratio(np.array([3.0]), np.arange(5.0)) is None           # one test keyframe: no step
     assert spacing_ratio(np.arange(3.0), np.zeros(4)) is None               # a map that does not move
+
+
+def test_a_route_function_that_reuses_its_searches_gives_the_same_numbers():
+    # A 6 × 4 m room with a wall from (3, 0) to (3, 3): routes bend around its end. The reusing route
+    # function (targets: every position a prior can hold) answers exactly as the direct one; a prior
+    # with a position outside the targets is measured directly.
+    from topobench_sim.ambiguity.rederive import oracle_route
+    from topobench_sim.world import GeodesicOracle
+
+    free = np.ones((40, 60), bool)
+    free[:30, 29:31] = False
+    oracle = GeodesicOracle(free)
+    rng = np.random.default_rng(0)
+    targets = np.stack([rng.uniform(0.2, 5.8, 30), rng.uniform(0.2, 3.8, 30)], axis=1)
+    targets = targets[free[(targets[:, 1] / 0.1).astype(int), (targets[:, 0] / 0.1).astype(int)]]
+    direct, reusing = oracle_route(oracle), oracle_route(oracle, targets)
+    for _ in range(20):
+        rows = rng.choice(len(targets), 12, replace=False)
+        prior = Poses(targets[rows], np.zeros(12))
+        members = tuple(int(m) for m in rng.choice(12, int(rng.integers(1, 4)), replace=False))
+        np.testing.assert_array_equal(reusing(prior, members), direct(prior, members))
+    outside = Poses(np.r_[targets[:3], [[1.0, 1.0], [5.0, 1.0]]], np.zeros(5))
+    np.testing.assert_array_equal(reusing(outside, (3,)), direct(outside, (3,)))
+    assert direct(outside, (3,))[4] > 6.0  # 4 m apart in a straight line, around the wall's end at y = 3

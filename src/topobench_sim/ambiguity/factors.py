@@ -79,20 +79,24 @@ def _best(seq: np.ndarray, allowed: np.ndarray) -> np.ndarray:
 def _routes(members: Sequence[tuple[int, ...]], n_map: int, route: np.ndarray | None,
             route_to_gt: Callable[[tuple[int, ...]], np.ndarray] | None) -> np.ndarray:
     """(L, M) route distance of every map index to the nearest member of each test keyframe's ground truth
-    (inf where it has none), each member set measured once."""
+    (inf where it has none). Each map index that is a member anywhere is measured once, on its own: the
+    distance to the nearest member of a set is the least of its members' (so the same numbers as
+    measuring the set, with one route search per member instead of one per member and set)."""
     out = np.full((len(members), n_map), np.inf)
-    seen: dict[tuple[int, ...], np.ndarray] = {}
-    for e, g in enumerate(members):
-        if not g:
-            continue
-        if g not in seen:
+    single: dict[int, np.ndarray] = {}
+    for g in members:
+        for m in g:
+            if m in single:
+                continue
             if route_to_gt is not None:
-                seen[g] = np.asarray(route_to_gt(g), dtype=float)
+                single[m] = np.asarray(route_to_gt((m,)), dtype=float).reshape(n_map)
             elif route is not None:
-                seen[g] = np.min(np.asarray(route, dtype=float)[:, list(g)], axis=1)
+                single[m] = np.asarray(route, dtype=float)[:, m]
             else:
                 raise ValueError("a revisit's windows need route distances (route or route_to_gt)")
-        out[e] = seen[g]
+    for e, g in enumerate(members):
+        if g:
+            out[e] = np.min([single[m] for m in g], axis=0)
     return out
 
 

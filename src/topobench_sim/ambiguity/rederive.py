@@ -36,10 +36,32 @@ def case_poses(case: Case, poses: Mapping[str, Poses]) -> tuple[Poses, Poses]:
 RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
 
 
-def oracle_route(oracle) -> RouteFn:
+def oracle_route(oracle, targets: np.ndarray | None = None) -> RouteFn:
     """route(prior poses, members) on a world's floor plan: the geodesic (`oracle.distances`) from every
-    map index to the nearest member."""
-    return lambda prior, members: oracle.distances(np.asarray(prior.xy)[list(members)], prior.xy).min(axis=0)
+    map index to the nearest member. With `targets` — every position a prior can hold, such as all frames
+    of an environment's traversals — each member's route search runs once, to all of them, and is read
+    again by later calls (the same numbers: one search per source, read at other cells); a prior with a
+    position outside them is measured directly."""
+    if targets is None:
+        return lambda prior, members: oracle.distances(np.asarray(prior.xy)[list(members)], prior.xy).min(axis=0)
+    targets = np.asarray(targets, dtype=float).reshape(-1, 2)
+    column = {(float(x), float(y)): i for i, (x, y) in enumerate(targets)}
+    fields: dict[tuple[float, float], np.ndarray] = {}
+
+    def route(prior: Poses, members: tuple[int, ...]) -> np.ndarray:
+        xy = np.asarray(prior.xy, dtype=float).reshape(-1, 2)
+        cols = [column.get((float(x), float(y))) for x, y in xy]
+        if any(c is None for c in cols):
+            return oracle.distances(xy[list(members)], xy).min(axis=0)
+        rows = []
+        for m in members:
+            key = (float(xy[m, 0]), float(xy[m, 1]))
+            if key not in fields:
+                fields[key] = oracle.distances(xy[m:m + 1], targets)[0]
+            rows.append(fields[key][cols])
+        return np.min(rows, axis=0)
+
+    return route
 
 
 def travelled_route(case: Case, travelled: Mapping[str, np.ndarray]) -> RouteFn:

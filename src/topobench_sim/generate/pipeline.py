@@ -367,9 +367,11 @@ def _with_factors(cases: list[Case], out: Path, pool: Pool, model_id: str, measu
     names = sorted({r.traversal for c in cases for r in (c.map, c.intermediate, c.test) if r.frames})
     src = factor_sources(out, names, model_id)
     done, route, env = [], None, None
-    for c in cases:  # grouped by environment: one oracle at a time
+    for c in cases:  # grouped by environment: one oracle at a time, each route search reused by its cases
         if c.env != env:
-            env, route = c.env, oracle_route(GeodesicOracle(pool.free[c.env]))
+            env = c.env
+            travs = sorted({t for k in cases if k.env == env for t in (k.map.traversal, k.test.traversal)})
+            route = oracle_route(GeodesicOracle(pool.free[env]), np.concatenate([src.poses[t].xy for t in travs]))
         done.append(replace(c, factors=case_factors(c, src, measure, route)))
     return done
 
