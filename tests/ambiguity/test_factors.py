@@ -177,4 +177,4 @@ def test_a_route_function_that_reuses_its_searches_gives_the_same_numbers():
         np.testing.assert_array_equal(reusing(prior, members), direct(prior, members))
     outside = Poses(np.r_[targets[:3], [[1.0, 1.0], [5.0, 1.0]]], np.zeros(5))
     np.testing.assert_array_equal(reusing(outside, (3,)), direct(outside, (3,)))
-    assert direct(outside, (3,))[4] > 6.0  # 4 m apart in a straight line, around the wall's end at y = 3
+    assert direct(outside, (3,))[4] > 5.6  # 4 m apart in a straight line; around the wall's end at y = 3: 2 · √8 m
