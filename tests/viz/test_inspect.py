@@ -86,3 +86,18 @@ def test_recordings_of_the_same_run_log_the_same_data(run_dir, tmp_path):
         assert r.returncode == 0, r.stderr
     assert recording_digest(paths[0]) == recording_digest(paths[1])
     assert recording_digest(paths[0]) != recording_digest(paths[2])
+
+
+def test_the_case_panel_names_the_difficulty_factors():
+    from dataclasses import replace
+
+    from topobench_sim.io.split import read_split
+    from topobench_sim.records import ViewpointGap
+    from topobench_sim.viz.inspect import _factor_line
+    from tests.conftest import EXAMPLE_SPLIT
+
+    case = next(c for c in read_split(EXAMPLE_SPLIT).cases if c.id == "revisit-14-loop")
+    case = replace(case, factors=replace(case.factors, viewpoint_gap=ViewpointGap(0.205663, 32.470893)))
+    assert _factor_line(case) == ("aliased extent 4, viewpoint gap 0.21 m, 32.5°, spacing ratio 1.00, "
+                                  "day → dusk\n\n")
+    assert _factor_line(replace(case, factors=None)) == ""

@@ -145,11 +145,23 @@ def _log_scene(rec, case: Case, view, d: Decision, xy: np.ndarray, colours: np.n
     rec.log("case", rr.TextDocument(
         f"# {case.id}\n\n**{case.type}**, {case.variant}, env {case.env}\n\n"
         f"S⁺ = {case.s_plus}, S⁻ = {case.s_minus}, r = {case.ratio}, distractor = {case.distractor}\n\n"
+        f"{_factor_line(case)}"
         f"**{d.mapper}** at τ = {d.tau:.3g}: answer {int(d.per_frame[-1])} → {'SUCCESS' if d.success else 'FAILURE'} "
         f"({truth})", media_type="text/markdown"))
     if case.distractor is not None:
         rec.log("images/distractor", _image(view.image(case.distractor)))
     rec.log("images/true", _image(view.image(gt_last[0])) if gt_last else rr.Clear(recursive=False))
+
+
+def _factor_line(case: Case) -> str:
+    """The case's difficulty factors as one Markdown paragraph (none for a schema-2 case)."""
+    f = case.factors
+    if f is None:
+        return ""
+    gap = "none" if f.viewpoint_gap is None else f"{f.viewpoint_gap.lateral_m:.2f} m, {f.viewpoint_gap.yaw_deg:.1f}°"
+    spacing = "—" if f.spacing_ratio is None else f"{f.spacing_ratio:.2f}"
+    return (f"aliased extent {f.aliased_extent}, viewpoint gap {gap}, spacing ratio {spacing}, "
+            f"{' → '.join(f.condition_pair)}\n\n")
 
 
 def _log_step(rec, case: Case, view, d: Decision, xy: np.ndarray, t: int, frame: int, case_index: int | None) -> None:
