@@ -1,6 +1,7 @@
 """Difficulty factors in the statistics and the report (report/factors.py): the table of accuracy
-against each factor worked out by hand on the example split, the figures drawn, `topobench stats` and
-`topobench report` carrying them; on the tiny generated split, factors measured from rendered tours."""
+against each factor worked out by hand on the example split, the figures drawn, `topobench stats`
+carrying them (the report's page: tests/viz/test_report.py); on the tiny generated split, factors
+measured from rendered tours."""
 
 import json
 
@@ -8,8 +9,7 @@ import numpy as np
 import pytest
 
 from topobench_sim.io.split import read_split
-from topobench_sim.report.factors import (accuracy_vs_factors, factor_accuracy_markdown, factor_histograms,
-                                          factor_table)
+from topobench_sim.report.factors import accuracy_vs_factors, factor_accuracy_markdown, factor_table
 from topobench_sim.scoring.rates import Rate
 
 from tests.conftest import EXAMPLE_SPLIT, as_schema_2
@@ -48,14 +48,12 @@ def test_the_table_of_accuracy_against_factors_by_hand():
     assert factor_accuracy_markdown(splits, {}).startswith("No mapper has a BLA_max threshold")
 
 
-def test_the_figures_and_the_stats_table(tmp_path):
+def test_the_figure_and_the_stats_table(tmp_path):
     split = read_split(EXAMPLE_SPLIT)
     old = read_split(as_schema_2(EXAMPLE_SPLIT, tmp_path / "old"))
     p = accuracy_vs_factors({"example": (split.cases, split.params.d, split.params.measure)}, {"hand": _hand(split)},
                             tmp_path / "acc.png")
-    q = factor_histograms({"example": (split.cases, split.params.measure), "old": (old.cases, old.params.measure)},
-                          tmp_path / "hist.png", ("png", "svg"))
-    assert p[0].read_bytes()[:4] == b"\x89PNG" and [x.suffix for x in q] == [".png", ".svg"]
+    assert p[0].read_bytes()[:4] == b"\x89PNG"
     table = factor_table([("example", split.cases), ("old", old.cases)]).splitlines()
     # Every case, validation too: A+P extents 4, 4, 7, 7, 9, 9 and the validation revisit-47's 7, 7.
     assert "| example | A+P | 8 | 7 (6.25–7.5) | 0 (0–0) | 0 (0–0) | 1 (1–1) | day → dusk 8 |" in table
@@ -63,20 +61,11 @@ def test_the_figures_and_the_stats_table(tmp_path):
     assert "| old | — | 26 | no factors (schema 2) |  |  |  |  |" in table
 
 
-def test_stats_and_report_carry_the_factors(tmp_path):
+def test_stats_draw_and_tabulate_the_factors(tmp_path):
     r = run("stats", EXAMPLE_SPLIT, "--out", tmp_path / "stats")
     assert r.returncode == 0, r.stderr
     assert "## Difficulty factors" in r.stdout and (tmp_path / "stats" / "factors.png").read_bytes()[:4] == b"\x89PNG"
     assert "![difficulty factors](factors.png)" in (tmp_path / "stats" / "stats.md").read_text()
-    assert run("evaluate", EXAMPLE_SPLIT, "--mappers", "gm", "--out", tmp_path / "run", "--quiet",
-               "--model", "reference").returncode == 0
-    r = run("report", tmp_path / "run", "--out", tmp_path / "report")
-    assert r.returncode == 0, r.stderr
-    page = (tmp_path / "report" / "index.html").read_text()
-    assert "<h2>Accuracy against difficulty factors</h2>" in page and "each mapper at its BLA_max threshold" in page
-    assert '<a href="factors.md">factors.md</a>' in page and "<td>aliased_extent</td>" in page
-    md = (tmp_path / "report" / "factors.md").read_text()
-    assert "| example-split | gm | aliased_extent | revisits | [0, 1) |" in md
 
 
 @pytest.mark.slow

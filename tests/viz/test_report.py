@@ -1,4 +1,4 @@
-"""`topobench report`: runs side by side in one table, one set of curves, an HTML page."""
+"""`topobench report`: runs side by side in one table, one set of curves, accuracy against ambiguity and\nthe difficulty factors, an HTML page."""
 
 
 
@@ -22,4 +22,11 @@ def test_report_merges_two_runs(tmp_path):
     table_ii = page.split("<h2>Table II</h2>")[1].split("<h2>")[0]
     assert table_ii.count("<tr>") == 4 and page.count("data:image/png;base64,") >= 3
     assert (out / "curves.png").read_bytes()[:4] == b"\x89PNG"
+    # Accuracy against the difficulty factors at BLA_max: the figure, and its numbers on the page and beside it.
+    assert "<h2>Accuracy against difficulty factors</h2>" in page and "each mapper at its BLA_max threshold" in page
+    assert '<a href="factors.md">factors.md</a>' in page and "<td>aliased_extent</td>" in page
+    md = (out / "factors.md").read_text()
+    assert "| example-split | gm@run-a | aliased_extent | revisits | [0, 1) |" in md
+    assert "| example-split | pbu@run-b | condition_pair | A.O. | day → dusk |" in md
+    assert (out / "factors.png").read_bytes()[:4] == b"\x89PNG"
     assert any(p.name.startswith("failures-") for p in out.iterdir())
