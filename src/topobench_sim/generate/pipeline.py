@@ -189,7 +189,8 @@ class _Plan:
 
 def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
     """The worlds of round r: for each, a mapping tour of the mapped part and a test tour of 60% of the
-    mapped regions and every unmapped one, under the round's test condition."""
+    mapped regions and every unmapped one, under the round's test condition, driven as the recipe's
+    `test_motion` says (as the map, along the planned line, without one)."""
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
     for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
@@ -209,7 +210,8 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) 
                                 recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
         start = visit[int(srng.integers(len(visit)))]
         units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
-                                recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
+                                recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname),
+                                recipe.test_motion))  # the intermediate stretch and the test: one traversal
         plans.append(_Plan(env, scene.name, mname, tname, world.free))  # the oracle is rebuilt from it
         lightings.append(cond.lighting)
     return plans, units, lightings

@@ -13,6 +13,7 @@ from topobench_sim.errors import InputError
 from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.split import measure_params
 from topobench_sim.records import CASE_TYPES, VARIANTS, MeasureParams
+from topobench_sim.routes.motion import TestMotion
 from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL
 from topobench_sim.world.conditions import LIGHTING_PRESETS, Condition
 
@@ -72,6 +73,7 @@ class GeneratorRecipe:
     scene_names: tuple[str, ...] = ()  # the scenes as the recipe writes them (paths relative to it)
     strata: tuple[Stratum, ...] = ()   # --match: bands with their own counts, inside `bands`
     matched_to: dict = field(default_factory=dict)  # --match: the reference split it was calibrated to
+    test_motion: TestMotion | None = None  # how the test tours are driven (None: along the planned line, as the map)
 
     def uses_assets(self) -> bool:
         """Whether a scene of the recipe is furnished from the asset libraries (the catalog style)."""
@@ -101,6 +103,10 @@ class GeneratorRecipe:
         for key in ("strata", "matched_to"):  # only a matched recipe has them: other splits keep their bytes
             if not d[key]:
                 del d[key]
+        if self.test_motion is None:  # a recipe without the block keeps its bytes too
+            del d["test_motion"]
+        else:
+            d["test_motion"] = self.test_motion.to_json()
         return d
 
     def band_open(self, ctype: str, value: float | None, kept: int) -> bool:
@@ -115,7 +121,9 @@ class GeneratorRecipe:
 _MEASURE_KEYS = frozenset(f.name for f in fields(MeasureParams))
 _KEYS = frozenset({"name", "scenes", "cases", "bands", "d", "spacing", "stride", "intermediate", "map_condition",
                    "test_conditions", "variants", "val_share", "model", "mapping_model", "whitening_dim", "max_rounds",
-                   "worlds", "seed"}) | _MEASURE_KEYS
+                   "worlds", "seed", "test_motion"}) | _MEASURE_KEYS
+_MOTION_KEYS = frozenset({"lateral_sigma", "lateral_length", "clearance", "spacing", "rate", "speed_time",
+                          "look_amplitude", "look_time", "camera_height", "pitch"})
 
 
 def _condition(data: object, path: Path, where: str) -> ConditionSpec:
@@ -124,6 +132,42 @@ def _condition(data: object, path: Path, where: str) -> ConditionSpec:
     return ConditionSpec(f.choice("lighting", tuple(LIGHTING_PRESETS), "day"), f.float("intensity", 1.0, minimum=0.05),
                          f.float("moved", 0.0, minimum=0.0, maximum=1.0), f.int("clutter", 0, minimum=0),
                          f.int("people", 0, minimum=0))
+
+
+def test_motion_block(data: object, path: Path | str, where: str = "test_motion") -> TestMotion:
+    """A `test_motion` block (routes/motion.py TestMotion; absent keys take its defaults), each value
+    checked: lengths and times positive, spacing [low, high] with low ≤ high, angles within reach."""
+    f = Fields({} if data is None else data, path, f"field '{where}'")
+    f.reject_unknown(_MOTION_KEYS)
+    d = TestMotion()
+    spacing = tuple(f.numbers("spacing", 2, list(d.spacing)))
+    if spacing[0] < 0.1:
+        raise f.error("spacing", f"the least spacing must be at least 0.1 m, got {spacing[0]:g}")
+    if spacing[0] > spacing[1]:
+        raise f.error("spacing", f"low {spacing[0]:g} exceeds high {spacing[1]:g}", "write [low, high] in metres")
+    return TestMotion(
+        lateral_sigma=f.float("lateral_sigma", d.lateral_sigma, minimum=0.0, maximum=2.0),
+        lateral_length=f.float("lateral_length", d.lateral_length, minimum=0.5, maximum=100.0),
+        clearance=f.float("clearance", d.clearance, minimum=0.0, maximum=1.0), spacing=spacing,
+        rate=f.float("rate", d.rate, minimum=0.1, maximum=30.0),
+        speed_time=f.float("speed_time", d.speed_time, minimum=0.1, maximum=600.0),
+        look_amplitude=f.float("look_amplitude", d.look_amplitude, minimum=0.0, maximum=90.0),
+        look_time=f.float("look_time", d.look_time, minimum=0.1, maximum=600.0),
+        camera_height=f.float("camera_height", d.camera_height, minimum=0.2, maximum=2.5, nullable=True),
+        pitch=f.float("pitch", d.pitch, minimum=-60.0, maximum=60.0))
+
+
+def load_test_motion(path: Path | str) -> TestMotion:
+    """The `test_motion` block of a generator recipe (a path, or the name of a shipped one), alone:
+    what `topobench world render --test-motion RECIPE` drives its route by."""
+    from topobench_sim.recipes import resolve
+
+    path = resolve("generator", path)
+    data = load_yaml(path, "recipe", "generators/")
+    if not isinstance(data, dict) or "test_motion" not in data:
+        raise InputError(path, "has no test_motion block",
+                         "add one (docs/generation.md) or pass --test-motion alone for the defaults")
+    return test_motion_block(data["test_motion"], path)
 
 
 def _scene_path(text: str, recipe_path: Path) -> Path:
@@ -193,7 +237,8 @@ def load_generator(path: Path | str) -> GeneratorRecipe:
         test_conditions=conds, variants=variants, val_share=f.float("val_share", 0.2, minimum=0.0, maximum=1.0),
         model=f.str("model", DEFAULT_MODEL), mapping_model=f.str("mapping_model", DEFAULT_MAPPING_MODEL),
         whitening_dim=f.int("whitening_dim", 64, minimum=2),
-        max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1), seed=f.int("seed", 0))
+        max_rounds=f.int("max_rounds", 4, minimum=1), worlds=f.int("worlds", 1, minimum=1), seed=f.int("seed", 0),
+        test_motion=test_motion_block(f.raw("test_motion"), path) if "test_motion" in f.data else None)
 
 
 def matched_recipe(recipe: GeneratorRecipe, reference: Path, bands: int = DEFAULT_BANDS) -> GeneratorRecipe:

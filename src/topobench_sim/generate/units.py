@@ -11,12 +11,14 @@ import numpy as np
 
 from topobench_sim.executor import Executor, run_tasks
 from topobench_sim.generate.recipe import ConditionSpec
+from topobench_sim.routes.motion import TestMotion
 from topobench_sim.world import GeodesicOracle, SceneRecipe, TwinSpec, build_world, load_recipe
 
 
 @dataclass(frozen=True)
 class RenderUnit:
-    """Everything a worker needs to render one traversal; equal units give equal bytes."""
+    """Everything a worker needs to render one traversal; equal units give equal bytes. `motion`: how
+    the tour is driven (a test tour, routes/motion.py), None along the planned line (the map's way)."""
 
     scene: str
     world_seed: int
@@ -27,6 +29,7 @@ class RenderUnit:
     route_seed: int
     spacing: float
     out: str
+    motion: TestMotion | None = None
 
 
 def variant_recipe(scene: SceneRecipe, world_seed: int, fidelity_mode: str) -> SceneRecipe:
@@ -62,16 +65,26 @@ def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple
     return tuple(regions[i] for i in order)
 
 
+def unit_route(world, unit: RenderUnit):
+    """The route a unit renders in its world: keyframed along the planned line every `spacing` metres
+    (a mapping tour), or driven by the unit's motion (a test tour)."""
+    from topobench_sim.routes import RouteSpec, plan_route
+    from topobench_sim.routes.motion import drive_route
+
+    spec = RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed)
+    oracle = GeodesicOracle(world.free)
+    return plan_route(world, oracle, spec) if unit.motion is None else drive_route(world, oracle, spec, unit.motion)
+
+
 def run_unit(unit: RenderUnit) -> str:
     """Render and write one traversal unless a complete one is already there (resume)."""
     from topobench_sim.render.traversal import write_rendered_traversal
-    from topobench_sim.routes import RouteSpec, plan_route
 
     out = Path(unit.out)
     if (out / "frames.csv").is_file():
         return str(out)
     world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
-    route = plan_route(world, GeodesicOracle(world.free), RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed))
+    route = unit_route(world, unit)
     sensor_seed = zlib.crc32(f"{unit.world_seed}/{unit.route_seed}/{unit.condition_seed}".encode())
     write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out, seed=sensor_seed)
     return str(out)

@@ -43,5 +43,6 @@ class Renderer(Protocol):
     name: str
 
     def render(self, poses: np.ndarray) -> list[np.ndarray]:
-        """RGB uint8 images for (n, 4) poses (x, y, z, yaw) in the world's z-up frame."""
+        """RGB uint8 images for (n, 4) poses (x, y, z, yaw) in the world's z-up frame, or (n, 5) poses
+        whose fifth column is the camera's pitch (rad, positive up; a test platform's camera)."""
         ...

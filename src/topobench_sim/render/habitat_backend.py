@@ -64,10 +64,20 @@ class HabitatRenderer:
         self.sim, self.habitat_sim = habitat_simulator(glb, camera.intrinsics.width, camera.intrinsics.height, hfov)
 
     def render(self, poses: np.ndarray) -> list[np.ndarray]:
-        """RGB uint8 images; a z-up pose (x, y, z, yaw) is habitat position (x, z, −y), rotation yaw − π/2 about +y."""
+        """RGB uint8 images; a z-up pose (x, y, z, yaw[, pitch]) is habitat position (x, z, −y) and
+        rotation `habitat_rotations`."""
         poses = np.asarray(poses, float)
         positions = np.stack([poses[:, 0], poses[:, 2], -poses[:, 1]], axis=1)
-        half = (poses[:, 3] - math.pi / 2) / 2
-        rotations = np.stack([np.zeros_like(half), np.sin(half), np.zeros_like(half), np.cos(half)], axis=1)
-        return list(render_habitat(self.sim, self.habitat_sim, positions, rotations))
+        pitch = poses[:, 4] if poses.shape[1] > 4 else np.zeros(len(poses))
+        return list(render_habitat(self.sim, self.habitat_sim, positions, habitat_rotations(poses[:, 3], pitch)))
+
+
+def habitat_rotations(yaw: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+    """(n, 4) habitat camera rotations (x, y, z, w) of z-up headings and pitches (rad, positive up):
+    yaw − π/2 about habitat's +y (up), then the pitch about the camera's own +x (right), which turns
+    its −z view axis up."""
+    half = (np.asarray(yaw, float) - math.pi / 2) / 2
+    tilt = np.asarray(pitch, float) / 2
+    cy, sy, cp, sp = np.cos(half), np.sin(half), np.cos(tilt), np.sin(tilt)
+    return np.stack([cy * sp, sy * cp, -sy * sp, cy * cp], axis=1)  # (0, sy, 0, cy) ⊗ (sp, 0, 0, cp)
 

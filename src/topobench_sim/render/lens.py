@@ -85,12 +85,22 @@ class View:
         return np.array([[cp * cy, cp * sy, sp], [-sy, cy, 0.0], [-sp * cy, -sp * sy, cp]])
 
 
-def view_pose(view: View, x: float, y: float, z: float, yaw: float) -> np.ndarray:
-    """The 4×4 OpenGL camera-to-world pose (looking along −z, y up) of `view` for a robot camera at
-    (x, y, z) heading `yaw` in the z-up world; the front view's is the robot camera's own."""
+def camera_axes(yaw: float, pitch: float = 0.0) -> np.ndarray:
+    """(3, 3) whose columns are the robot camera's forward, left and up axes in the z-up world, for a
+    camera heading `yaw` and pitched by `pitch` about its left axis (positive up; rad)."""
     c, s = math.cos(yaw), math.sin(yaw)
     turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    forward, left, up = (turn @ view.axes().T).T  # each of the view's axes in the world
+    if not pitch:
+        return turn
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    return turn @ np.array([[cp, 0.0, -sp], [0.0, 1.0, 0.0], [sp, 0.0, cp]])
+
+
+def view_pose(view: View, x: float, y: float, z: float, yaw: float, pitch: float = 0.0) -> np.ndarray:
+    """The 4×4 OpenGL camera-to-world pose (looking along −z, y up) of `view` for a robot camera at
+    (x, y, z) heading `yaw` and pitched by `pitch` (rad, positive up; the whole camera, views and all,
+    turns about its left axis) in the z-up world; the front view's is the robot camera's own."""
+    forward, left, up = (camera_axes(yaw, pitch) @ view.axes().T).T  # each of the view's axes in the world
     pose = np.eye(4)
     pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = -left, up, -forward, (x, y, z)
     return pose

@@ -285,29 +285,66 @@ class PyrenderRenderer:
                                                           intensity=light.lamp_intensity), name=f"lamp-{i}", pose=np.eye(4))
                 self.lamps.append(node)
 
-    def _cull(self, x: float, y: float, z: float, yaw: float, view) -> None:
+    def _cull(self, x: float, y: float, z: float, yaw: float, view, pitch: float = 0.0) -> None:
         """Show only the chunks whose bounding box may meet a view: for a level view, its horizontal
         field of view widened by a margin (nothing behind it); for a view up or down (a fisheye's
-        cube faces), what lies within reach of its 90° cone between floor and ceiling."""
+        cube faces), what lies within reach of its 90° cone between floor and ceiling. A pitched
+        camera's views are culled by their frustum's own corner rays (`_cull_pitched`)."""
         if not self.chunks:
             return
-        flat = np.array([[[b[i][0], b[j][1]] for i in (0, 1) for j in (0, 1)] for b, _ in self.chunks]) - (x, y)
-        if abs(view.pitch_offset_rad) > 1e-6:
-            reach = max(WALL_REACH - z, z) * math.sqrt(2) + 0.5
-            lo = np.array([b[0][:2] for b, _ in self.chunks]) - (x, y)
-            hi = np.array([b[1][:2] for b, _ in self.chunks]) - (x, y)
-            gap = np.hypot(*np.maximum(np.maximum(lo, -hi), 0.0).T)  # distance from the camera to each box
-            visible = gap <= reach
+        if pitch:
+            visible = self._cull_pitched(x, y, z, yaw, view, pitch)
+        elif abs(view.pitch_offset_rad) > 1e-6:
+            visible = self._within_reach(x, y, max(WALL_REACH - z, z) * math.sqrt(2) + 0.5)
         else:
-            heading = yaw + view.yaw_offset_rad
-            half = math.radians(view.fov_deg) / 2 + math.radians(8)
-            fwd = np.array([math.cos(heading), math.sin(heading)])
-            left = np.array([-math.sin(heading + half), math.cos(heading + half)])
-            right = np.array([math.sin(heading - half), -math.cos(heading - half)])
-            visible = (((flat @ fwd).max(axis=1) > -0.1) & ((flat @ -left).max(axis=1) > -0.1)
-                       & ((flat @ -right).max(axis=1) > -0.1))
+            visible = self._in_wedge(x, y, yaw + view.yaw_offset_rad, math.radians(view.fov_deg) / 2)
         for (_, node), v in zip(self.chunks, visible):
             node.mesh.is_visible = bool(v)
+
+    def _within_reach(self, x: float, y: float, reach: float) -> np.ndarray:
+        """Chunks whose bounding box comes within `reach` metres (horizontally) of the camera."""
+        lo = np.array([b[0][:2] for b, _ in self.chunks]) - (x, y)
+        hi = np.array([b[1][:2] for b, _ in self.chunks]) - (x, y)
+        gap = np.hypot(*np.maximum(np.maximum(lo, -hi), 0.0).T)  # distance from the camera to each box
+        return gap <= reach
+
+    def _in_wedge(self, x: float, y: float, heading: float, half: float) -> np.ndarray:
+        """Chunks whose bounding box meets the horizontal wedge from the camera `half` either side of
+        `heading` (rad), widened by 8° and 0.1 m (nothing behind the camera: half + 8° < 90°)."""
+        half = half + math.radians(8)
+        flat = np.array([[[b[i][0], b[j][1]] for i in (0, 1) for j in (0, 1)] for b, _ in self.chunks]) - (x, y)
+        fwd = np.array([math.cos(heading), math.sin(heading)])
+        left = np.array([-math.sin(heading + half), math.cos(heading + half)])
+        right = np.array([math.sin(heading - half), -math.cos(heading - half)])
+        return (((flat @ fwd).max(axis=1) > -0.1) & ((flat @ -left).max(axis=1) > -0.1)
+                & ((flat @ -right).max(axis=1) > -0.1))
+
+    def _cull_pitched(self, x: float, y: float, z: float, yaw: float, view, pitch: float) -> np.ndarray:
+        """The chunks a view of a pitched camera may see. Its frustum is the cone of its four corner
+        rays. If they all point down (or all up), it meets the floor (ceiling) no farther away than a
+        corner ray does, and only chunks within that reach are shown. Otherwise all it sees lies, on
+        the floor plan, inside the cone of the corner rays' headings: the arc they span (the circle
+        less its largest gap between two of them), and chunks outside it are left out — all are shown
+        where that arc spans 160° or more."""
+        from topobench_sim.render.lens import view_pose
+
+        pose = view_pose(view, x, y, z, yaw, pitch)
+        forward, left, up = -pose[:3, 2], -pose[:3, 0], pose[:3, 1]
+        tx = math.tan(math.radians(view.fov_deg) / 2)
+        ty = tx * view.height / view.width
+        rays = np.array([forward + a * tx * left + b * ty * up for a in (-1, 1) for b in (-1, 1)])
+        flat = np.hypot(rays[:, 0], rays[:, 1])
+        if np.all(rays[:, 2] < -1e-6) or np.all(rays[:, 2] > 1e-6):
+            rise = max(WALL_REACH - z, z)
+            return self._within_reach(x, y, rise * float(np.max(flat / np.abs(rays[:, 2]))) + 0.5)
+        angles = np.sort(np.arctan2(rays[flat > 1e-9, 1], rays[flat > 1e-9, 0]))
+        gaps = np.diff(np.r_[angles, angles[:1] + 2 * math.pi])
+        k = int(np.argmax(gaps))
+        span = 2 * math.pi - float(gaps[k])
+        if span >= math.radians(160):
+            return np.ones(len(self.chunks), bool)
+        start = float(angles[(k + 1) % len(angles)])  # the arc runs from the end of the largest gap
+        return self._in_wedge(x, y, start + span / 2, span / 2)
 
     def _place_lamps(self, x: float, y: float) -> None:
         if not self.lamps:
@@ -320,7 +357,8 @@ class PyrenderRenderer:
 
     def render(self, poses: np.ndarray, depth: bool = False):
         """RGB uint8 images through the camera's lens (and, for a pinhole lens, float32 depth in
-        metres when `depth`) for (n, 4) poses x, y, z, yaw; the sensor's effects come after
+        metres when `depth`) for (n, 4) poses x, y, z, yaw, or (n, 5) with the camera's pitch (rad,
+        positive up) as the fifth column; the sensor's effects come after
         (render/camera.py, applied along a traversal)."""
         return self.render_in(_offscreen(*self.view_size, atlas_shader=True), poses, depth)
 
@@ -334,13 +372,18 @@ class PyrenderRenderer:
         colours, depths = [], []
         flags = self.flags if depth else self.flags | COLOUR_ONLY  # COLOUR_ONLY: ignored where not hooked
         k = self.camera.intrinsics
-        for x, y, z, yaw in np.asarray(poses, dtype=float):
+        for pose in np.asarray(poses, dtype=float):
+            x, y, z, yaw = pose[:4]
+            pitch = float(pose[4]) if len(pose) > 4 else 0.0
             self._place_lamps(x, y)
             images = []
             for view, node in zip(self.views, self.view_nodes):
-                self._cull(x, y, z, yaw, view)
+                if pitch:
+                    self._cull(x, y, z, yaw, view, pitch)
+                else:
+                    self._cull(x, y, z, yaw, view)
                 self.scene.main_camera_node = node
-                self.scene.set_pose(node, view_pose(view, x, y, z, yaw))
+                self.scene.set_pose(node, view_pose(view, x, y, z, yaw, pitch))
                 colour, dep = ctx.render(self.scene, flags)
                 images.append(np.ascontiguousarray(colour[:, :, :3]))
             colours.append(images[0] if self.camera.lens.kind == "pinhole" else

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import cv2
@@ -18,7 +19,9 @@ from topobench_sim.routes.plan import Route
 from topobench_sim.world.build import World
 from topobench_sim.world.conditions import Condition
 
-SPEED = 0.6  # m/s: timestamps are travelled distance over a walking robot's speed
+SPEED = 0.6  # m/s: timestamps are travelled distance over a walking robot's speed (a driven tour has its own)
+
+
 def render_route(world: World, route: Route, condition: Condition, backend: str = "pyrender",
                  progress: bool = False, chunk: int = 16, seed: int = 0) -> tuple[list[np.ndarray], dict]:
     """The camera's images of every keyframe of a route — rendered through its lens, then through
@@ -31,20 +34,39 @@ def render_route(world: World, route: Route, condition: Condition, backend: str 
 
     require("sim", "rendering")
     cam = camera_model(world.recipe.camera)
-    renderer = get_renderer(backend, world, condition, cam, route.xy)
+    renderer = get_renderer(backend, world, condition, cam, route.xy if route.trace is None else route.trace)
     k = cam.intrinsics
     sensor = CameraPipeline(cam.effects, cam.lens, k.width, k.height, seed)
-    poses = np.column_stack([route.xy, np.full(len(route.xy), cam.height_m), route.yaw])
+    poses = camera_poses(route, cam.height_m)
     images: list[np.ndarray] = []
     bar = tqdm(total=len(poses), desc="render", unit="frame", disable=None if progress else True, leave=False)
     for start in range(0, len(poses), chunk):
         for i, img in enumerate(renderer.render(poses[start:start + chunk]), start):
             step = (0.0, 0.0, 0.0) if i == 0 else relative_step(route.xy[i - 1], route.yaw[i - 1], route.xy[i], route.yaw[i])
-            dt = 0.0 if i == 0 else float(route.s[i] - route.s[i - 1]) / SPEED
+            dt = 0.0 if i == 0 else float(route.s[i] - route.s[i - 1]) / SPEED if route.t is None \
+                else float(route.t[i] - route.t[i - 1])
             images.append(sensor.process(img, i, step, dt))
         bar.update(min(chunk, len(poses) - start))
     bar.close()
-    return images, sensor.describe()
+    camera = sensor.describe()
+    if route.pitch:
+        camera["pitch_deg"] = round(math.degrees(route.pitch), 6)  # the test platform's camera looks up or down
+    return images, camera
+
+
+def timestamps(route: Route) -> np.ndarray:
+    """Each keyframe's time (s): the route's own (a driven tour's, at its keyframe rate), or travelled
+    distance over the mapping robot's SPEED."""
+    return np.asarray(route.s, float) / SPEED if route.t is None else np.asarray(route.t, float)
+
+
+def camera_poses(route: Route, height_m: float) -> np.ndarray:
+    """The renderer's poses of a route's keyframes: (n, 4) x, y, z, yaw at the route's camera height
+    (the scene camera's where the route has none), and a fifth column, pitch, where the route's camera
+    is pitched."""
+    z = height_m if route.height is None else route.height
+    poses = np.column_stack([route.xy, np.full(len(route.xy), z), route.yaw])
+    return poses if not route.pitch else np.column_stack([poses, np.full(len(poses), route.pitch)])
 
 
 def write_rendered_traversal(world: World, route: Route, condition: Condition, out: Path, *, name: str | None = None,
@@ -55,8 +77,10 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
     out = Path(out)
     images, camera = render_route(world, route, condition, backend, progress, seed=seed)
     cam = camera_model(world.recipe.camera)
-    frames = tuple(Frame(index=i, t=round(float(route.s[i]) / SPEED, 6), image=f"images/{i:06d}.png",
-                         x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=cam.height_m,
+    times = timestamps(route)
+    z = cam.height_m if route.height is None else route.height
+    frames = tuple(Frame(index=i, t=round(float(times[i]), 6), image=f"images/{i:06d}.png",
+                         x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=z,
                          yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(images)))
     from topobench_sim.world.attribution import credits_json, world_credits
 
@@ -76,13 +100,16 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
 
 
 def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *, backend: str = "pyrender",
-                     force: bool = False, progress: bool = True) -> Route:
-    """`topobench world render`: build the recipe's world, plan the route and write the traversal; returns the route."""
+                     force: bool = False, progress: bool = True, motion=None) -> Route:
+    """`topobench world render`: build the recipe's world, plan the route — or drive it as a test robot
+    would, given a `motion` (routes/motion.py TestMotion) — and write the traversal; returns the route."""
+    from topobench_sim.routes.motion import drive_route
     from topobench_sim.routes.plan import plan_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
     world = build_world(load_recipe(recipe_path))
-    route = plan_route(world, GeodesicOracle(world.free), spec)
+    oracle = GeodesicOracle(world.free)
+    route = plan_route(world, oracle, spec) if motion is None else drive_route(world, oracle, spec, motion)
     write_rendered_traversal(world, route, condition, out, backend=backend, seed=spec.seed, force=force,
                              progress=progress)
     return route

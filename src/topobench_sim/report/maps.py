@@ -11,8 +11,9 @@ from topobench_sim.report.plots import _pyplot
 from topobench_sim.world.layouts import RES
 
 
-def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) -> None:
-    """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes."""
+def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None = None) -> None:
+    """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes: each
+    (label, xy), or (label, xy, yaw) to mark every keyframe and the way its camera looks."""
     plt = _pyplot()
     from matplotlib.patches import Polygon, Rectangle
 
@@ -45,17 +46,22 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
         ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
                                                         connectionstyle="arc3,rad=0.25"))
         ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center")
-    for i, (label, xy) in enumerate(routes):
-        xy = np.asarray(xy)
-        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=f"C{(i + 2) % 10}", label=label)
-        ax.plot(xy[:1, 0], xy[:1, 1], "o", color=f"C{(i + 2) % 10}", ms=4)
+    for i, (label, xy, *yaw) in enumerate(routes):
+        xy, colour = np.asarray(xy), f"C{(i + 2) % 10}"
+        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=colour, label=label)
+        ax.plot(xy[:1, 0], xy[:1, 1], "o", color=colour, ms=4)
+        if yaw:  # keyframes, and where each camera looks (0.35 m ticks)
+            look = np.stack([np.cos(yaw[0]), np.sin(yaw[0])], axis=1) * 0.35
+            ax.plot(xy[:, 0], xy[:, 1], ".", color=colour, ms=3)
+            ax.quiver(xy[:, 0], xy[:, 1], look[:, 0], look[:, 1], color=colour, angles="xy", scale_units="xy",
+                      scale=1.0, width=0.0022, headwidth=3, headlength=3, alpha=0.8)
     if routes:
         ax.legend(fontsize=7, loc="upper right")
     ax.set_xlim(0, sx)
     ax.set_ylim(0, sy)
     ax.set_aspect("equal")
     wing = ", hatched: unmapped wing" if unmapped else ""
-    ax.set_title(f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed}{wing})", fontsize=9)
+    ax.set_title(title or f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed}{wing})", fontsize=9)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     fig.tight_layout()
@@ -76,16 +82,27 @@ def write_world_folder(world, out: Path, force: bool = False) -> Path:
     return Path(out)
 
 
-def preview_map(recipe_path: Path, spec, out: Path, force: bool = False) -> Path:
-    """`topobench world preview`: the recipe's world map, with the route `spec` plans when given."""
+def preview_map(recipe_path: Path, spec, out: Path, force: bool = False, motion=None) -> Path:
+    """`topobench world preview`: the recipe's world map, with the route `spec` plans when given —
+    and, given a `motion` (routes/motion.py TestMotion), the same route driven as a test robot would,
+    its keyframes and camera headings beside the planned line's."""
     from topobench_sim.io.atomic import refuse_overwrite
     from topobench_sim.routes import plan_route
+    from topobench_sim.routes.motion import drive_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
     refuse_overwrite(out, force)
     world = build_world(load_recipe(recipe_path))
+    oracle = GeodesicOracle(world.free)
     routes = []
     if spec is not None:
-        routes.append((",".join(spec.waypoints), plan_route(world, GeodesicOracle(world.free), spec).xy))
+        planned = plan_route(world, oracle, spec)
+        if motion is None:
+            routes.append((",".join(spec.waypoints), planned.xy))
+        else:
+            driven = drive_route(world, oracle, spec, motion)
+            routes.append((f"planned (a mapping tour): every {spec.spacing:g} m", planned.xy, planned.yaw))
+            routes.append((f"driven (a test tour): {len(driven.xy)} keyframes in {driven.t[-1]:.0f} s",
+                           driven.xy, driven.yaw))
     world_map(world, out, routes)
     return Path(out)

@@ -27,12 +27,19 @@ class RouteSpec:
 
 @dataclass(frozen=True)
 class Route:
-    """Keyframe poses: xy (n, 2), yaw (n,), travelled distance s (n,), and the region of each keyframe."""
+    """Keyframe poses: xy (n, 2), yaw (n,), travelled distance s (n,), and the region of each keyframe.
+    A driven tour (routes/motion.py) also has its timestamps `t` (None: s over the mapping robot's
+    speed), its camera's height (None: the scene camera's) and pitch (rad, positive up), and `trace`,
+    its line between keyframes (None: the keyframes themselves), which conditions keep clear."""
 
     xy: np.ndarray
     yaw: np.ndarray
     s: np.ndarray
     regions: tuple[str, ...]
+    t: np.ndarray | None = None
+    height: float | None = None
+    pitch: float = 0.0
+    trace: np.ndarray | None = None
 
 
 def _waypoint(world, token: str) -> np.ndarray:
@@ -69,8 +76,9 @@ def _resample(pts: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])], axis=1), t
 
 
-def plan_route(world, oracle: GeodesicOracle, spec: RouteSpec) -> Route:
-    """Plan a route through the spec's waypoints; keyframes every `spacing` metres of travel."""
+def planned_path(world, oracle: GeodesicOracle, spec: RouteSpec) -> np.ndarray:
+    """The planned line through the spec's waypoints, (k, 2): shortest paths, string-pulled, corners
+    rounded. The mapping tour is keyframed along it (`plan_route`); a test tour is driven beside it."""
     if len(spec.waypoints) < 2:
         raise InputError(",".join(spec.waypoints), "a route needs at least two waypoints")
     pts = [_waypoint(world, w) for w in spec.waypoints]
@@ -87,15 +95,24 @@ def plan_route(world, oracle: GeodesicOracle, spec: RouteSpec) -> Route:
         q = 0.75 * path[:-1] + 0.25 * path[1:]
         r = 0.25 * path[:-1] + 0.75 * path[1:]
         path = np.concatenate([path[:1], np.stack([q, r], axis=1).reshape(-1, 2), path[-1:]])
-    xy, s = _resample(path, spec.spacing)
+    return path
+
+
+def regions_of(world, xy: np.ndarray) -> tuple[str, ...]:
+    """The region id of each point ('' outside every region)."""
+    return tuple((world.region_at(x, y).id if world.region_at(x, y) else "") for x, y in xy)
+
+
+def plan_route(world, oracle: GeodesicOracle, spec: RouteSpec) -> Route:
+    """Plan a route through the spec's waypoints; keyframes every `spacing` metres of travel."""
+    xy, s = _resample(planned_path(world, oracle, spec), spec.spacing)
     d = np.gradient(xy, axis=0)
     yaw = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     yaw = gaussian_filter1d(yaw, 1.0, mode="nearest")
     rng = np.random.default_rng(spec.seed)
     jitter = gaussian_filter1d(rng.normal(0, math.radians(spec.heading_jitter_deg), len(yaw)), 1.5, mode="nearest")
     yaw = np.arctan2(np.sin(yaw + jitter), np.cos(yaw + jitter))
-    regions = tuple((world.region_at(x, y).id if world.region_at(x, y) else "") for x, y in xy)
-    return Route(xy, yaw, s, regions)
+    return Route(xy, yaw, s, regions_of(world, xy))
 
 
 def relative_step(p_xy, p_yaw: float, c_xy, c_yaw: float) -> tuple[float, float, float]:

@@ -20,3 +20,21 @@ def route_spec(args: argparse.Namespace):
 
     sep = ";" if ";" in args.route else ","
     return RouteSpec(tuple(w.strip() for w in args.route.split(sep) if w.strip()), spacing=args.spacing, seed=args.seed)
+
+
+def motion_arguments(p: argparse.ArgumentParser) -> None:
+    """Driving the route as a second robot would (the test tours of a generated split)."""
+    p.add_argument("--test-motion", nargs="?", const="", default=None, metavar="GENERATOR",
+                   help="drive the route as a test robot would: beside the planned line, at a varying speed, "
+                        "looking around (docs/generation.md); alone with the defaults, or with the test_motion "
+                        "block of a generator recipe (a path, or a shipped name)")
+
+
+def motion_of(args: argparse.Namespace):
+    """The TestMotion the option asks for (None: along the planned line, as a mapping tour)."""
+    if args.test_motion is None:
+        return None
+    from topobench_sim.generate.recipe import load_test_motion
+    from topobench_sim.routes.motion import TestMotion
+
+    return TestMotion() if args.test_motion == "" else load_test_motion(args.test_motion)
