@@ -11,9 +11,8 @@ import pytest
 from topobench_sim.generate.pipeline import _round_plans
 from topobench_sim.generate.recipe import load_generator
 from topobench_sim.generate.real import is_real_recipe
-from topobench_sim.generate.units import variant_recipe
-from topobench_sim.routes import RouteSpec, plan_route
-from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+from topobench_sim.generate.units import unit_route, variant_recipe
+from topobench_sim.world import build_world, load_recipe
 
 ROOT = Path(__file__).resolve().parents[2]
 SYNTHETIC = [p for p in sorted((ROOT / "generators").glob("*.yaml")) if not is_real_recipe(p)]
@@ -35,11 +34,9 @@ def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_pa
     assert len(units) == 2 * len(plans) == 2 * recipe.worlds * len(scenes)
     for plan, (map_unit, test_unit) in zip(plans, zip(units[::2], units[1::2])):
         world = build_world(variant_recipe(load_recipe(Path(map_unit.scene)), map_unit.world_seed, map_unit.fidelity_mode))
-        oracle = GeodesicOracle(world.free)
         wing = set(world.unmapped_regions())
         assert wing and not wing & set(map_unit.waypoints), plan.env
-        m = plan_route(world, oracle, RouteSpec(map_unit.waypoints, recipe.spacing, seed=map_unit.route_seed))
-        t = plan_route(world, oracle, RouteSpec(test_unit.waypoints, recipe.spacing, seed=test_unit.route_seed))
+        m, t = unit_route(world, map_unit), unit_route(world, test_unit)  # as generation tours them
         assert not {r for r in m.regions if r} & wing, f"{plan.env}: the mapping tour entered its unmapped wing"
         far = np.min(np.linalg.norm(t.xy[:, None] - m.xy[None], axis=2), axis=1) > recipe.measure.halo
         assert _longest_run(far) >= 2 * recipe.measure.L, (plan.env, _longest_run(far))

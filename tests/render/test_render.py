@@ -84,3 +84,28 @@ def test_habitat_backend_without_habitat_sim_is_one_line(tiny, tmp_path):
             "--out", str(tmp_path / "h"), "--quiet")
     assert r.returncode == 2 and "habitat-sim is not installed" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_render_a_test_tour_driven_as_a_second_robot_would(tiny, tmp_path):
+    args = ["world", "render", str(tiny), "--route", "room-0,corridor-1,room-3", "--seed", "2", "--quiet"]
+    r = run(*args, "--test-motion", "--out", str(tmp_path / "t"))
+    assert r.returncode == 0, r.stderr
+    assert " s → " in r.stdout  # it says how long the drive took
+    frames = read_traversal(tmp_path / "t").frames
+    np.testing.assert_allclose([f.t for f in frames], np.arange(len(frames)))  # one keyframe a second
+    ds = np.diff([f.s for f in frames])
+    assert np.all(ds >= 0.3 - 1e-6) and np.all(ds <= 1.2 + 1e-6) and ds.std() > 0.02  # 0.3–1.2 m apart, varying
+    (tmp_path / "g.yaml").write_text("name: g\ntest_motion: {spacing: [0.5, 0.5], camera_height: 0.5, pitch: -10}\n")
+    r = run(*args, "--test-motion", str(tmp_path / "g.yaml"), "--out", str(tmp_path / "u"))
+    assert r.returncode == 0, r.stderr
+    frames = read_traversal(tmp_path / "u").frames
+    np.testing.assert_allclose(np.diff([f.s for f in frames]), 0.5, atol=1e-6)
+    assert {f.z for f in frames} == {0.5}
+    assert read_traversal(tmp_path / "u").meta.camera["pitch_deg"] == -10.0
+    (tmp_path / "h.yaml").write_text("name: h\n")
+    r = run(*args, "--test-motion", str(tmp_path / "h.yaml"), "--out", str(tmp_path / "v"))
+    assert r.returncode == 2 and "h.yaml: has no test_motion block" in r.stderr and not (tmp_path / "v").exists()
+    r = run("world", "preview", str(tiny), "--route", "room-0,corridor-1,room-3", "--test-motion",
+            "--out", str(tmp_path / "m.png"))
+    assert r.returncode == 0, r.stderr
+    assert cv2.imread(str(tmp_path / "m.png")).shape[0] > 100

@@ -60,6 +60,16 @@ def timestamps(route: Route) -> np.ndarray:
     return np.asarray(route.s, float) / SPEED if route.t is None else np.asarray(route.t, float)
 
 
+def route_frames(route: Route, height_m: float) -> tuple[Frame, ...]:
+    """The frames.csv rows of a route's keyframes (at stored precision; the camera `height_m` where
+    the route has no height of its own)."""
+    times = timestamps(route)
+    z = height_m if route.height is None else route.height
+    return tuple(Frame(index=i, t=round(float(times[i]), 6), image=f"images/{i:06d}.png",
+                       x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=z,
+                       yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(route.xy)))
+
+
 def camera_poses(route: Route, height_m: float) -> np.ndarray:
     """The renderer's poses of a route's keyframes: (n, 4) x, y, z, yaw at the route's camera height
     (the scene camera's where the route has none), and a fifth column, pitch, where the route's camera
@@ -77,11 +87,7 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
     out = Path(out)
     images, camera = render_route(world, route, condition, backend, progress, seed=seed)
     cam = camera_model(world.recipe.camera)
-    times = timestamps(route)
-    z = cam.height_m if route.height is None else route.height
-    frames = tuple(Frame(index=i, t=round(float(times[i]), 6), image=f"images/{i:06d}.png",
-                         x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=z,
-                         yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(images)))
+    frames = route_frames(route, cam.height_m)
     from topobench_sim.world.attribution import credits_json, world_credits
 
     credits = tuple(credits_json(world_credits(world)))
