@@ -10,15 +10,22 @@ import numpy as np
 from topobench_sim.report.plots import _pyplot
 from topobench_sim.world.layouts import RES
 
+ROUTE_COLOURS = ("C2", "C4", "C1", "C6", "C8", "C9", "C5", "C7")  # never the red of twin links or the blue of their sources
 
-def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None = None) -> None:
+
+def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None = None,
+              window: tuple[float, float, float, float] | None = None) -> None:
     """Write a PNG of the floor plan with region names, twin links (with fidelity) and routes: each
-    (label, xy), or (label, xy, yaw) to mark every keyframe and the way its camera looks."""
+    (label, xy), or (label, xy, yaw) to mark every keyframe and the way its camera looks. `window`
+    (x0, y0, x1, y1, metres) draws only that part, larger."""
     plt = _pyplot()
     from matplotlib.patches import Polygon, Rectangle
 
     sx, sy = world.plan.size
-    fig, ax = plt.subplots(figsize=(max(6.0, sx / 2.2), max(4.0, sy / 2.2)))
+    x0, y0, x1, y1 = window or (0.0, 0.0, sx, sy)
+    scale = 2.2 if window is None else 1.2
+    clip = {} if window is None else {"clip_on": True}  # labels and links outside the window stay out
+    fig, ax = plt.subplots(figsize=(max(6.0, (x1 - x0) / scale), max(4.0, (y1 - y0) / scale)))
     ax.imshow(np.where(world.free, 1.0, 0.82), cmap="gray", vmin=0, vmax=1, origin="lower",
               extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
     twins = {t.target: t for t in world.recipe.twins}
@@ -30,7 +37,7 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
                                facecolor=colour if colour != "none" else None, edgecolor="0.55", lw=0.6))
         if r.id in unmapped:  # the wing that mapping traversals never enter
             ax.add_patch(Rectangle((r.x0, r.y0), r.width, r.depth, fill=False, hatch="//", edgecolor="0.6", lw=0))
-        ax.text(*r.center, r.id, ha="center", va="center", fontsize=6, color="0.25")
+        ax.text(*r.center, r.id, ha="center", va="center", fontsize=6, color="0.25", **clip)
     for b in world.structure:
         if b.center[2] > 0.5 and b.center[2] < 2.0:
             ax.add_patch(Polygon(b.footprint(), closed=True, color="0.1", lw=0))
@@ -43,22 +50,25 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
                 ax.add_patch(Polygon(p.footprint(), closed=True, color="tab:brown", alpha=0.5, lw=0))
     for t in world.recipe.twins:
         a, b = world.plan.region(t.source).center, world.plan.region(t.target).center
-        ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
-                                                        connectionstyle="arc3,rad=0.25"))
-        ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center")
+        link = ax.annotate("", xy=b, xytext=a, **clip, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
+                                                               connectionstyle="arc3,rad=0.25"))
+        if window is not None:
+            link.arrow_patch.set_clip_box(ax.bbox)
+        ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center",
+                **clip)
     for i, (label, xy, *yaw) in enumerate(routes):
-        xy, colour = np.asarray(xy), f"C{(i + 2) % 10}"
+        xy, colour = np.asarray(xy), ROUTE_COLOURS[i % len(ROUTE_COLOURS)]
         ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=colour, label=label)
         ax.plot(xy[:1, 0], xy[:1, 1], "o", color=colour, ms=4)
-        if yaw:  # keyframes, and where each camera looks (0.35 m ticks)
-            look = np.stack([np.cos(yaw[0]), np.sin(yaw[0])], axis=1) * 0.35
+        if yaw:  # keyframes, and where each camera looks (0.35 m ticks, 0.6 m in a window)
+            look = np.stack([np.cos(yaw[0]), np.sin(yaw[0])], axis=1) * (0.35 if window is None else 0.6)
             ax.plot(xy[:, 0], xy[:, 1], ".", color=colour, ms=3)
             ax.quiver(xy[:, 0], xy[:, 1], look[:, 0], look[:, 1], color=colour, angles="xy", scale_units="xy",
                       scale=1.0, width=0.0022, headwidth=3, headlength=3, alpha=0.8)
     if routes:
         ax.legend(fontsize=7, loc="upper right")
-    ax.set_xlim(0, sx)
-    ax.set_ylim(0, sy)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
     wing = ", hatched: unmapped wing" if unmapped else ""
     ax.set_title(title or f"{world.recipe.name} ({world.recipe.layout}, seed {world.recipe.seed}{wing})", fontsize=9)
