@@ -26,8 +26,9 @@ def motion_arguments(p: argparse.ArgumentParser) -> None:
     """Driving the route as a second robot would (the test tours of a generated split)."""
     p.add_argument("--test-motion", nargs="?", const="", default=None, metavar="GENERATOR",
                    help="drive the route as a test robot would: beside the planned line, at a varying speed, "
-                        "looking around (docs/generation.md); alone with the defaults, or with the test_motion "
-                        "block of a generator recipe (a path, or a shipped name)")
+                        "looking around, keyframes at a fixed rate (--spacing then does not apply; docs/generation.md); "
+                        "alone with the defaults, or with the test_motion block of a generator recipe (a path, or a "
+                        "shipped name)")
 
 
 def motion_of(args: argparse.Namespace):
