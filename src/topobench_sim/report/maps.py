@@ -56,15 +56,7 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
             link.arrow_patch.set_clip_box(ax.bbox)
         ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center",
                 **clip)
-    for i, (label, xy, *yaw) in enumerate(routes):
-        xy, colour = np.asarray(xy), ROUTE_COLOURS[i % len(ROUTE_COLOURS)]
-        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=colour, label=label)
-        ax.plot(xy[:1, 0], xy[:1, 1], "o", color=colour, ms=4)
-        if yaw:  # keyframes, and where each camera looks (0.35 m ticks, 0.6 m in a window)
-            look = np.stack([np.cos(yaw[0]), np.sin(yaw[0])], axis=1) * (0.35 if window is None else 0.6)
-            ax.plot(xy[:, 0], xy[:, 1], ".", color=colour, ms=3)
-            ax.quiver(xy[:, 0], xy[:, 1], look[:, 0], look[:, 1], color=colour, angles="xy", scale_units="xy",
-                      scale=1.0, width=0.0022, headwidth=3, headlength=3, alpha=0.8)
+    _draw_routes(ax, routes, 0.35 if window is None else 0.6)
     if routes:
         ax.legend(fontsize=7, loc="upper right")
     ax.set_xlim(x0, x1)
@@ -77,6 +69,19 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)
+
+
+def _draw_routes(ax, routes: Sequence[tuple], tick: float) -> None:
+    """Each route's line and start; with yaw, its keyframes and where each camera looks (`tick` m)."""
+    for i, (label, xy, *yaw) in enumerate(routes):
+        xy, colour = np.asarray(xy), ROUTE_COLOURS[i % len(ROUTE_COLOURS)]
+        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=colour, label=label)
+        ax.plot(xy[:1, 0], xy[:1, 1], "o", color=colour, ms=4)
+        if yaw:
+            look = np.stack([np.cos(yaw[0]), np.sin(yaw[0])], axis=1) * tick
+            ax.plot(xy[:, 0], xy[:, 1], ".", color=colour, ms=3)
+            ax.quiver(xy[:, 0], xy[:, 1], look[:, 0], look[:, 1], color=colour, angles="xy", scale_units="xy",
+                      scale=1.0, width=0.0022, headwidth=3, headlength=3, alpha=0.8)
 
 
 def write_world_folder(world, out: Path, force: bool = False) -> Path:
