@@ -1,11 +1,14 @@
 """Images per second of each installed VPR model at batch 1, 4 and 16 on this machine, and for the
-ONNX models the share of a bare onnxruntime session on the same graph and batch.
+ONNX models the share of a bare onnxruntime session on the same graph and batch; then the shipped
+typing and mapping models against EfficientNet-Lite0 in the same run, taking turns.
 
-Run: .venv/bin/python benchmarks/vpr.py [--images 32] [--size 240x320]
+Run: .venv/bin/python benchmarks/vpr.py [--images 32] [--size 240x320] [--models a,b,…] [--rounds 5]
 
-"Ours" is `model.embed` on RGB images: resize, normalise, run, pool, L2-normalise. "Bare" is an
-`onnxruntime.InferenceSession` of the same file with default options, run on input tensors made
-beforehand (untimed), batch for batch: the ceiling of the inference itself.
+"Ours" is `model.embed` on RGB images: resize, normalise, run, pool (for a VLAD model: assign and
+aggregate its patches), L2-normalise. "Bare" is an `onnxruntime.InferenceSession` of the same file
+with default options, run on input tensors made beforehand (untimed), batch for batch: the ceiling of
+the inference itself. A VLAD model is measured with a vocabulary fitted on the patches of random
+images: its cost does not depend on where the centres lie.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import time
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.vpr import available, get_model
+from topobench_sim.vpr import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL, available, get_model
 
 BATCHES = (1, 4, 16)
 
@@ -36,6 +39,25 @@ def best_seconds(fn, repeat: int = 3) -> float:
     return best
 
 
+def ready_model(name: str):
+    """A model that can embed: a VLAD (patch) model with a vocabulary fitted on random images' patches,
+    any other as the registry gives it."""
+    from topobench_sim.vpr.vlad import PatchModel, VladModel, fit_vocabulary
+
+    model = get_model(name)
+    if isinstance(model, PatchModel):
+        patches = model.patches(_images(16, (240, 320)))
+        model = VladModel(model, fit_vocabulary(patches.reshape(-1, model.dim), model.vocabulary_k, model.id))
+    return model
+
+
+def graph_of(model):
+    """The OnnxModel whose session does the inference (a VLAD model's patch graph), or None."""
+    base = getattr(model, "base", model)
+    base = getattr(base, "onnx", base)
+    return base if hasattr(base, "session") else None
+
+
 def measure(model, images: int = 32, size: tuple[int, int] = (240, 320), batches=BATCHES) -> list[float]:
     """Images per second of `model.embed` at each batch size, on random images of `size` (H, W)."""
     imgs = _images(images, size)
@@ -47,6 +69,7 @@ def measure_bare(model, images: int = 32, size: tuple[int, int] = (240, 320), ba
     """Images per second of a bare onnxruntime session on `model`'s graph, inputs prepared beforehand."""
     import onnxruntime as ort
 
+    model = graph_of(model)
     session = ort.InferenceSession(str(model.path), providers=ort.get_available_providers())
     imgs = _images(images, size)
     name, out = model.sidecar.input, model.sidecar.output
@@ -64,10 +87,11 @@ def measure_share(model, images: int = 32, size: tuple[int, int] = (240, 320), b
     keeping its best round, so that load from other jobs on the machine weighs on both alike."""
     import onnxruntime as ort
 
-    session = ort.InferenceSession(str(model.path), providers=ort.get_available_providers())
+    graph = graph_of(model)
+    session = ort.InferenceSession(str(graph.path), providers=ort.get_available_providers())
     imgs = _images(images, size)
-    name, out = model.sidecar.input, model.sidecar.output
-    feeds = [model.preprocess(imgs[a:a + batch]) for a in range(0, len(imgs), batch)]
+    name, out = graph.sidecar.input, graph.sidecar.output
+    feeds = [graph.preprocess(imgs[a:a + batch]) for a in range(0, len(imgs), batch)]
     model.embed(imgs[:batch], batch=batch)  # warm-up of both at this batch size
     session.run([out], {name: feeds[0]})
     ours = bare = float("inf")
@@ -77,27 +101,50 @@ def measure_share(model, images: int = 32, size: tuple[int, int] = (240, 320), b
     return len(imgs) / ours, len(imgs) / bare
 
 
+def shipped_against_lite0(images: int = 32, size: tuple[int, int] = (240, 320), batch: int = 4,
+                          rounds: int = 5) -> dict[str, float]:
+    """Images per second of the shipped typing and mapping models and of EfficientNet-Lite0 at one batch
+    size, taking turns `rounds` times, each keeping its best round (load from other jobs weighs on all alike)."""
+    names = list(dict.fromkeys((DEFAULT_MODEL, DEFAULT_MAPPING_MODEL, "effnet-lite0-gem")))
+    models = {n: ready_model(n) for n in names}
+    imgs = _images(images, size)
+    for m in models.values():
+        m.embed(imgs[:batch], batch=batch)
+    best = dict.fromkeys(names, float("inf"))
+    for _ in range(rounds):
+        for n, m in models.items():
+            best[n] = min(best[n], best_seconds(lambda m=m: m.embed(imgs, batch=batch), 1))
+    return {n: images / t for n, t in best.items()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--images", type=int, default=32)
     ap.add_argument("--size", default="240x320", help="HxW of the input images")
+    ap.add_argument("--models", default=None, help="comma-separated model names (default: every installed one)")
+    ap.add_argument("--rounds", type=int, default=5, help="turns of the shipped models against Lite0")
     args = ap.parse_args()
     h, w = map(int, args.size.split("x"))
     print(f"{args.images} images of {h}×{w}; images/s, best of 3 (ours / bare onnxruntime = share)")
     print(f"{'model':<20}" + "".join(f"{f'batch {b}':>24}" for b in BATCHES))
-    for name in available():
+    for name in (args.models.split(",") if args.models else available()):
         try:
-            model = get_model(name)
+            model = ready_model(name)
         except InputError as exc:
             print(f"{name:<20}  not installed ({exc.what})")
             continue
         ours = measure(model, args.images, (h, w))
-        if hasattr(model, "session"):
+        if graph_of(model) is not None:
             bare = measure_bare(model, args.images, (h, w))
             cells = "".join(f"{f'{o:.1f} / {b:.1f} = {o / b:.2f}':>24}" for o, b in zip(ours, bare))
         else:
             cells = "".join(f"{f'{o:.1f}':>24}" for o in ours)
         print(f"{name:<20}{cells}", flush=True)
+    for batch in (4, 8):
+        rates = shipped_against_lite0(args.images, (h, w), batch, args.rounds)
+        lite0 = rates["effnet-lite0-gem"]
+        print(f"\nbatch {batch}, best of {args.rounds} turns: " + ", ".join(
+            f"{n} {r:.1f} img/s ({r / lite0:.2f} of Lite0)" for n, r in rates.items()), flush=True)
 
 
 if __name__ == "__main__":

@@ -368,22 +368,10 @@ def _print_vlad(res: dict) -> None:
               flush=True)
 
 
-def costed_model(name: str):
-    """A model ready to embed: a VLAD model with a vocabulary fitted on patches of random images (the
-    cost does not depend on where its centres lie), any other as the registry gives it."""
-    from topobench_sim.vpr.vlad import PatchModel, VladModel, fit_vocabulary
-
-    model = get_model(name)
-    if isinstance(model, PatchModel):
-        patches = model.patches(vpr_bench._images(16, (240, 320)))
-        model = VladModel(model, fit_vocabulary(patches.reshape(-1, model.dim), model.vocabulary_k, model.id))
-    return model
-
-
 def images_per_second(names: list[str], rounds: int = 5) -> dict[str, float]:
     """Best of `rounds` interleaved measurements at 320×240, batch 4: other work on the machine
     slows single runs down unevenly, and the best run is the closest to the model's own cost."""
-    models = {n: costed_model(n) for n in names}
+    models = {n: vpr_bench.ready_model(n) for n in names}
     best = dict.fromkeys(names, 0.0)
     for _ in range(rounds):
         for n, m in models.items():
@@ -439,8 +427,8 @@ def main() -> None:
     ap.add_argument("--ks", default="16,32,64", help="vocabulary sizes")
     ap.add_argument("--sizes", default="168x224", help="input sizes HxW (multiples of 14)")
     ap.add_argument("--seeds", default="0,1,2", help="k-means++ seeds each VLAD figure is averaged over")
-    ap.add_argument("--typing", default="vlad b7 168x224 k32", help="the VLAD row the agreement is taken against")
-    ap.add_argument("--cost", default="effnet-lite0-gem,dinov2s-vlad", help="registered models whose cost is measured")
+    ap.add_argument("--typing", default="vlad b6 168x224 k16", help="the VLAD row the agreement is taken against")
+    ap.add_argument("--cost", default="effnet-lite0-gem,dinov2s-b6-vlad,dinov2s-b7-vlad", help="registered models whose cost is measured")
     args = ap.parse_args()
     t0 = time.perf_counter()
     train = Synthetic.read(render_worlds(args.work / "train", TRAIN_OFFSET))

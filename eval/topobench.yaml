@@ -5,8 +5,8 @@
 name: topobench
 grid: 101
 # The learned baselines' descriptors: not the model that typed the split (DESIGN §3; docs/vpr.md says
-# why EfficientNet-Lite1 maps what EfficientNet-Lite0 typed). "reference" runs them on the typing model.
-model: effnet-lite1-gem
+# why VLAD over block 7 maps what VLAD over block 6 typed). "reference" runs them on the typing model.
+model: dinov2s-b7-vlad
 mappers:
   gm: {}
   sm-med: {h: 9}

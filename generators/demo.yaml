@@ -3,7 +3,7 @@
 name: demo
 seed: 7
 scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml]
-model: effnet-lite0-gem
+model: dinov2s-b6-vlad
 whitening_dim: 64
 cases: {A+P: 12, P.O.: 30, A.O.: 18}
 L: 10

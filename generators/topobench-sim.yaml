@@ -7,7 +7,7 @@ name: topobench-sim
 seed: 2026
 scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml, scenes/corridor-long.yaml]
 worlds: 7
-model: effnet-lite0-gem
+model: dinov2s-b6-vlad
 whitening_dim: 64
 cases: {A+P: 51, P.O.: 384, A.O.: 194}
 L: 10

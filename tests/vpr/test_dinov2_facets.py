@@ -63,7 +63,7 @@ def test_vlad_on_the_real_corridor_with_a_vocabulary_from_its_map():
 
     refs = sorted((CORRIDOR / "ref").glob("*.jpg"))
     queries = sorted((CORRIDOR / "query").glob("*.jpg"))
-    base = get_model("dinov2s-vlad")
+    base = get_model("dinov2s-b6-vlad")
     model = VladModel(base, vocabulary_from_frames(base, refs, base.vocabulary_k, progress=False))
     r = model.embed([load_rgb(p) for p in refs], batch=8)
     q = model.embed([load_rgb(p) for p in queries], batch=8)

@@ -138,18 +138,18 @@ def test_bad_vocabulary_files_are_one_line_naming_them(tmp_path):
 def test_the_cli_refuses_a_damaged_or_foreign_vocabulary_in_one_line(tmp_path):
     from topobench_sim.vpr import get_model
 
-    base = get_model("dinov2s-vlad")
+    base = get_model("dinov2s-b6-vlad")
     trav = tmp_path / "t"
     _write_traversal(trav, 2)
     (tmp_path / "damaged.npz").write_bytes(b"\x00" * 40)
     Vocabulary(np.zeros((4, base.dim), np.float32), "another-model").save(tmp_path / "foreign.npz")
     for name, why in (("damaged.npz", "not a readable vocabulary file"), ("foreign.npz", "fitted for another-model")):
-        r = topobench("embed", trav, "--model", "dinov2s-vlad", "--vocabulary", tmp_path / name, "--quiet")
+        r = topobench("embed", trav, "--model", "dinov2s-b6-vlad", "--vocabulary", tmp_path / name, "--quiet")
         lines = r.stderr.strip().splitlines()
         assert r.returncode == 2 and len(lines) == 1, r.stderr
         assert lines[0].startswith(f"topobench: error: {tmp_path / name}") and why in lines[0]
         assert not (tmp_path / "descriptors").exists()  # nothing half-written
-    r = topobench("embed", trav, "--model", "dinov2s-vlad", "--quiet")
+    r = topobench("embed", trav, "--model", "dinov2s-b6-vlad", "--quiet")
     assert r.returncode == 2 and "needs a vocabulary" in r.stderr
 
 

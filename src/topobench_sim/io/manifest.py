@@ -75,7 +75,7 @@ def model_key(model_id: str) -> str:
 
 def model_family(model_id: str) -> str:
     """A model id with what it is fitted with but not its size or digest: 'effnet-lite0-gem-57934424+pw',
-    'dinov2s-vlad-198644e3+vlad'.
+    'dinov2s-b6-vlad-198644e3+vlad'.
     Splits typed by one family measure on one scale (DESIGN §3), each whitened on its own traversals
     that are not evaluated (to fewer dimensions where those have few frames): what `transfer` and
     `generate --match` require two splits to share."""

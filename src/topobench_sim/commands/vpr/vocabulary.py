@@ -10,7 +10,7 @@ from topobench_sim.vpr.names import DEFAULT_MODEL
 
 NAME = "vocabulary"
 HELP = "fit a VLAD vocabulary on training traversals"
-EXAMPLES = ("topobench vpr vocabulary out/robot-map --model dinov2s-vlad --k 32 --out vocab.npz",
+EXAMPLES = ("topobench vpr vocabulary out/robot-map --model dinov2s-b6-vlad --k 16 --out vocab.npz",
             "topobench mine out/robot-map out/robot-test --vocabulary vocab.npz --out out/robot")
 DESCRIPTION = ("Fit the k cluster centres of a VLAD model (AnyLoc: the value facets of a DINOv2 block)\n"
                "with seeded k-means on the patches of traversals that are NOT evaluated: a domain's own\n"
