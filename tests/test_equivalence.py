@@ -1,9 +1,10 @@
 """`topobench verify --against` in three levels, on the tiny generated split: identical as generated;
-equivalent when the stored descriptors move in their last bits (and the whitening's digest with them);
+equivalent when the stored descriptors move in their last bits (and the vocabulary's digest with them);
 different when a case's type, role or scores, a traversal or a descriptor file changes — each named."""
 
 import json
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 
 from topobench_sim.io.atomic import write_json_atomic
 from topobench_sim.io.descriptors import read_descriptors, write_descriptors
-from topobench_sim.vpr.whitening import Whitening, load_whitening
+from topobench_sim.vpr.vlad import load_vocabulary
 
 from tests.conftest import topobench as run  # in-process: the CLI without process start-up
 
@@ -70,25 +71,24 @@ def test_descriptors_moved_by_1e_6_are_equivalent_and_a_flipped_type_is_differen
     assert f"{split}: different from {pin}: 1 difference" in r.stdout
 
 
-def test_a_whitening_with_other_last_bits_is_equivalent(pinned):
-    # Another host's whitening differs in the last bits of its projection, so the typing model's id (which
+def test_a_vocabulary_with_other_last_bits_is_equivalent(pinned):
+    # Another host's vocabulary differs in the last bits of its centres, so the typing model's id (which
     # hashes it) and the descriptor folder's name differ too: the model is paired with the pinned one by name.
     split, pin = pinned
     doc = json.loads((split / "split.json").read_text())
     old_id = doc["model"]
     base_id = old_id.split("+")[0]
-    path = split / "whitening" / f"{base_id}.npz"
-    w = load_whitening(path)
+    path = split / "vocabulary" / f"{base_id}.npz"
+    v = load_vocabulary(path)
     rng = np.random.default_rng(1)
-    moved = Whitening(w.mean, (w.proj * (1 + 1e-7 * rng.choice([-1.0, 1.0], w.proj.shape))).astype(np.float32),
-                      w.base_id, w.kind)
+    moved = replace(v, centres=(v.centres * (1 + 1e-7 * rng.choice([-1.0, 1.0], v.centres.shape))).astype(np.float32))
     new_id = f"{base_id}+{moved.tag}-{moved.digest}"
     assert new_id != old_id
     moved.save(path)
     for index in sorted((split / "descriptors" / old_id).glob("*.index.json")):
         name = index.name[: -len(".index.json")]
-        rows, hashes = read_descriptors(split, base_id, name)
-        write_descriptors(split, new_id, name, moved.apply(rows), hashes)
+        rows, hashes = read_descriptors(split, old_id, name)
+        write_descriptors(split, new_id, name, rows, hashes)  # rows within the tolerance: the same here
     shutil.rmtree(split / "descriptors" / old_id)
     write_json_atomic(split / "split.json", {**doc, "model": new_id})
     r = run("verify", split, "--against", pin)

@@ -17,6 +17,7 @@ from tests.conftest import topobench, topobench_process
 from topobench_sim.check import check_split
 from topobench_sim.io.results import read_results
 from topobench_sim.io.split import read_split
+from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL
 
 ROOT = Path(__file__).resolve().parents[1]
 CORRIDOR = ROOT / "tests" / "data" / "corridor"
@@ -88,7 +89,7 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
     assert "  val  A+P " in (corridor / "mine.txt").read_text()
     res = read_results(corridor / "run")
     assert set(res.mappers) == {"gm", "sm-med", "sm-all", "pbu", "fabmap", "ratslam"}
-    assert res.params["model"] == "effnet-lite1-gem" and res.params["model_ids"][0] != split.params.model
+    assert res.params["model"] == DEFAULT_MAPPING_MODEL and res.params["model_ids"][0] != split.params.model
     # No A.O. case: every operating point is undefined, so Table II gives each type's best over the sweep.
     table = (corridor / "run" / "table.md").read_text().split("### Best over the τ sweep (no operating point: "
                                                              "no A.O. validation cases)")[1]

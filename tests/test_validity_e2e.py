@@ -2,6 +2,7 @@
 every case what its type says, and every mapper's thresholds running the right way."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def tiny_run(tmp_path_factory, tiny_split):
     tmp = tmp_path_factory.mktemp("e2e")
     suite = tmp / "suite.yaml"  # the shipped suite, on the recipe's (cheap) mapping model
-    suite.write_text((ROOT / "eval" / "topobench.yaml").read_text().replace("model: effnet-lite1-gem", "model: seqslam"))
+    shipped = (ROOT / "eval" / "topobench.yaml").read_text()
+    suite.write_text(re.sub(r"(?m)^model: .*$", "model: seqslam", shipped))
+    assert "model: seqslam" in suite.read_text()
     r = topobench_process("evaluate", tiny_split, "--suite", suite, "--out", tmp / "run", "--quiet")
     assert r.returncode == 0, r.stderr
     return tiny_split, tmp / "run"

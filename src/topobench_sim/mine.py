@@ -145,8 +145,7 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
             wm = load_fitted(base, given)
             shutil.copyfile(given, fit_path(tmp, base))
         else:  # no held-out training traversals given: fit on the map (the paper's fallback for real data)
-            wm = fitted_model(base, [tmp / "traversals" / names[0]], tmp, dim=map_whitening_dim(len(travs[0].frames)),
-                              progress=progress)
+            wm = fitted_model(base, [tmp / "traversals" / names[0]], tmp, progress=progress)
         desc = {t.name: embed_traversal(wm, tmp / "traversals" / t.name, progress=progress) for t in travs}
         tracks = [keyframe_track(t, desc[t.name]) for t in travs]
         env = travs[0].meta.env
@@ -185,8 +184,3 @@ def _given_fit(base, whitening: Path | None, vocabulary: Path | None) -> Path | 
         raise InputError(vocabulary, f"{base.name} takes a whitening, not a vocabulary", "pass --whitening")
     return whitening
 
-
-def map_whitening_dim(frames: int) -> int:
-    """Dimensions of a whitening fitted on a map of `frames` frames: 64, or fewer for a short map, so
-    that each kept dimension's variance rests on at least four frames (docs/vpr.md: measured)."""
-    return max(2, min(64, frames // 4))

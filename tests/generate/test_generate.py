@@ -39,8 +39,8 @@ def _check(split_dir: Path, recipe) -> dict:
         lo, hi = recipe.bands[c.type]
         assert lo <= value <= hi
     assert {c.role for c in split.cases} == {"val", "test"}
-    assert "+pw" in split.params.model  # the reference model carries its whitening
-    # The mapping model (≠ the typing model) is whitened on the training worlds and stored for every traversal.
+    assert "+vlad16-" in split.params.model  # the reference model carries its vocabulary
+    # The mapping model (≠ the typing model) is fitted on the training worlds and stored for every traversal.
     mapping = split_model(split_dir, recipe.mapping_model)
     assert mapping is not None and mapping.id != split.params.model
     names = {c.test.traversal for c in split.cases} | {c.map.traversal for c in split.cases}

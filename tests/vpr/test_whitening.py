@@ -219,3 +219,15 @@ def test_a_refit_whose_float64_svd_differs_in_the_last_bits_stores_the_same_tran
     r = stored_transform(v)
     assert r.dtype == np.float32 and r[0] == np.float32(1.0 + 2.0 ** -15) and r[1] == -3.0
     assert abs(r[2] - 1e-9) <= 1e-9 * 2.0 ** -STORED_BITS
+
+
+def test_a_whitening_fitted_on_few_frames_keeps_a_quarter_of_their_number(tmp_path):
+    # 64 dimensions on the corridor's 111 map frames was degenerate (recall 0.40 against 0.51 at 32;
+    # docs/vpr.md): a whitening keeps at most frames/4 dimensions.
+    from tests.vpr.test_vlad import _write_traversal
+    from topobench_sim.vpr.split_models import whitened_model, whitening_dim
+
+    assert [whitening_dim(64, n) for n in (111, 256, 1000, 3)] == [27, 64, 64, 2]
+    _write_traversal(tmp_path / "t", 40)
+    model = whitened_model(get_model("seqslam"), [tmp_path / "t"], 64, tmp_path / "w.npz", progress=False)
+    assert model.whitening.dim == 10 and model.id.endswith(f"+pw10-{model.whitening.digest}")

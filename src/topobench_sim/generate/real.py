@@ -99,7 +99,6 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
     from topobench_sim.mine import keyframe_track, mine_cases, mine_windows, with_factors
     from topobench_sim.vpr import get_model
     from topobench_sim.vpr.cache import embed_traversal
-    from topobench_sim.mine import map_whitening_dim
     from topobench_sim.vpr.split_models import fitted_model
     from topobench_sim.vpr.vlad import PatchModel
 
@@ -123,8 +122,7 @@ def generate_real(recipe_path: Path, out: Path, data: Path | None, force: bool =
         travs = {n: read_traversal(tmp / "traversals" / n) for n in names}
         base = get_model(recipe.model)
         maps = sorted({m for m, _ in recipe.pairs})
-        model = fitted_model(base, [tmp / "traversals" / m for m in maps], tmp, progress=progress,
-                             dim=map_whitening_dim(sum(len(travs[m].frames) for m in maps)))
+        model = fitted_model(base, [tmp / "traversals" / m for m in maps], tmp, progress=progress)
         desc = {n: embed_traversal(model, tmp / "traversals" / n, progress=progress) for n in names}
         tracks = {n: keyframe_track(travs[n], desc[n]) for n in names}
         params = MeasureParams(L=recipe.L, t2=recipe.t2)

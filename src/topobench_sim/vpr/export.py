@@ -11,7 +11,7 @@ from pathlib import Path
 
 from topobench_sim.errors import InputError
 from topobench_sim.vpr.onnx_model import Sidecar, write_sidecar
-from topobench_sim.vpr.registry import IMAGENET_MEAN, IMAGENET_STD
+from topobench_sim.vpr.dinov2 import IMAGENET_MEAN, IMAGENET_STD
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ WHITENING_DIR = "whitening"
 VOCABULARY_DIR = "vocabulary"
 VOCABULARY_FRAMES = 600  # frames a vocabulary is fitted on at most, evenly spread (docs/vpr.md: measured)
 VOCABULARY_SEED = 0
+FRAMES_PER_WHITENED_DIM = 4  # a whitening keeps at most frames/4 dimensions (docs/vpr.md: 64 on 111 frames is degenerate)
 
 
 def whitening_path(split_dir: Path, base_id: str) -> Path:
@@ -86,10 +87,17 @@ def fitted_model(base, train_dirs: Sequence[Path], store_root: Path, *, dim: int
     return whitened_model(base, train_dirs, dim, store, progress, cache_root)
 
 
+def whitening_dim(dim: int, frames: int) -> int:
+    """The dimensions a whitening fitted on `frames` frames keeps: `dim`, or frames/4 when that is fewer,
+    so that every kept component's variance rests on at least four frames. Measured on the real corridor
+    (111 map frames, EfficientNet-Lite0): recall@1 0.40 whitened to 64 dimensions, 0.48 to 24, 0.51 to 32."""
+    return max(2, min(dim, frames // FRAMES_PER_WHITENED_DIM))
+
+
 def whitened_model(base: VPRModel, train_dirs: Sequence[Path], dim: int, store: Path, progress: bool = True,
                    cache_root: Path | None = None) -> WhitenedModel:
-    """`base` whitened to `dim` dimensions on the frames of `train_dirs`: the transform at `store` when
-    it is there (a resumed run), else fitted and written there."""
+    """`base` whitened to `dim` dimensions (fewer for few frames: `whitening_dim`) on the frames of
+    `train_dirs`: the transform at `store` when it is there (a resumed run), else fitted and written there."""
     from topobench_sim.vpr.cache import embed_traversal
 
     if Path(store).is_file():
@@ -97,7 +105,7 @@ def whitened_model(base: VPRModel, train_dirs: Sequence[Path], dim: int, store: 
     train = np.concatenate([embed_traversal(base, Path(t), progress=progress, root=cache_root) for t in train_dirs])
     if len(train) < 3:
         raise InputError(train_dirs[0], f"{len(train)} frames to fit a whitening on", "give longer training traversals")
-    w = fit_whitening(train, min(dim, train.shape[1], len(train) - 1), base.id)
+    w = fit_whitening(train, min(whitening_dim(dim, len(train)), train.shape[1]), base.id)
     w.save(store)
     return WhitenedModel(base, w)
 
