@@ -1,16 +1,38 @@
 """The executors run the same tasks to the same results in the same order; a task's own error
-comes back as itself (so the CLI still prints one line), not wrapped by the executor."""
+comes back as itself (so the CLI still prints one line), not wrapped by the executor. Ray runs a
+task whose worker died again, and a task lost too often or a cluster nobody answers at is one
+line. (A real cluster of two node processes: tests/test_executor_nodes.py.)"""
+
+import os
+import signal
+import socket
+from pathlib import Path
 
 import pytest
 
 from topobench_sim.errors import InputError
-from topobench_sim.executor import Executor, run_tasks
+from topobench_sim.executor import Executor, _host_port, run_tasks
+
+from tests.conftest import topobench
 
 
 def square_or_fail(x: int) -> int:
     if x < 0:
         raise InputError(f"task-{x}.yaml", "field 'x': negative")
     return x * x
+
+
+def die_once(marker: str) -> str:
+    """Kill the worker process running it the first time (as a node lost mid-task), succeed when run again."""
+    if not Path(marker).exists():
+        Path(marker).write_text("the first attempt died here")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return Path(marker).read_text()
+
+
+def die_always(x: int) -> int:
+    os.kill(os.getpid(), signal.SIGKILL)
+    return x
 
 
 TASKS = list(range(7))
@@ -34,6 +56,38 @@ def test_ray_executor_on_a_local_instance():
     with pytest.raises(InputError, match="field 'x': negative") as info:
         run_tasks(square_or_fail, [1, -1], ray_ex, label="t", unit="task", progress=False)
     assert str(info.value).startswith("task--1.yaml")
+
+
+@pytest.mark.slow
+def test_ray_runs_a_task_whose_worker_died_again_and_gives_up_with_one_line(tmp_path):
+    pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+    ray_ex = Executor("ray", 2)
+    marker = tmp_path / "attempt"
+    assert run_tasks(die_once, [str(marker)], ray_ex, label="t", unit="task", progress=False) == \
+        ["the first attempt died here"]
+    with pytest.raises(InputError) as info:  # the first attempt and two retries all die
+        run_tasks(die_always, [1], ray_ex, label="t", unit="task", progress=False)
+    assert str(info.value).startswith("Ray task die_always: lost 3 times: WorkerCrashedError: ")
+    assert "\n" not in str(info.value) and "run the same command again" in str(info.value)
+
+
+def test_a_ray_address_nobody_answers_at_is_one_line_before_anything_is_written(tmp_path, monkeypatch):
+    pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    monkeypatch.setenv("RAY_ADDRESS", f"127.0.0.1:{port}")
+    r = topobench("generate", "tiny", "--out", tmp_path / "split", "--executor", "ray", "--quiet")
+    assert r.returncode == 2
+    assert r.stderr == (f"topobench: error: RAY_ADDRESS=127.0.0.1:{port}: no Ray cluster answers there (start its "
+                        "head with `ray start --head --port=PORT`, or unset RAY_ADDRESS for a local instance)\n")
+    assert not (tmp_path / "split").exists()
+
+
+def test_only_plain_host_port_addresses_are_probed():
+    assert _host_port("10.0.0.5:6379") == ("10.0.0.5", 6379)
+    assert _host_port("[::1]:6379") == ("::1", 6379)
+    assert _host_port("auto") is None and _host_port("ray://head:10001") is None and _host_port("head") is None
 
 
 def test_unknown_executor_is_refused():

@@ -117,15 +117,13 @@ def test_an_interrupted_generation_resumes_to_the_same_bytes(tiny_split, recipe,
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("how", [("--jobs", "2"), ("--executor", "ray", "--jobs", "2")], ids=["jobs", "ray"])
-def test_worker_processes_and_ray_make_the_same_bytes_from_a_copied_recipe(tiny_split, tmp_path, how):
+def test_worker_processes_make_the_same_bytes_from_a_copied_recipe(tiny_split, tmp_path):
     # split.json records the scenes as the recipe names them, so a copy in another folder is the same split.
-    if "ray" in how:
-        pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+    # (Ray makes the same bytes too, on a real cluster of two node processes: tests/test_executor_nodes.py.)
     recipe = write_tiny_recipe(tmp_path / "elsewhere")
-    r = run("generate", str(recipe), "--out", str(tmp_path / "other"), "--quiet", *how)
-    assert r.returncode == 0, (how, r.stderr)
-    assert _manifest(tmp_path / "other") == _manifest(tiny_split), how
+    r = run("generate", str(recipe), "--out", str(tmp_path / "other"), "--quiet", "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    assert _manifest(tmp_path / "other") == _manifest(tiny_split)
 
 
 def test_recipe_errors(tmp_path):
