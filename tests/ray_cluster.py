@@ -131,9 +131,31 @@ class LocalCluster:
             env["RAY_ADDRESS"] = self.address
         return env
 
-    def add_node(self, num_cpus: int = 1) -> Node:
-        """Start the head (first call) or a worker node with `num_cpus` CPUs; returns once it has joined."""
+    def add_node(self, num_cpus: int = 1, attempts: int = 3) -> Node:
+        """Start the head (first call) or a worker node with `num_cpus` CPUs; returns once it has joined.
+        A start that fails is tried again with other ports (another process may take a port between
+        its pick and Ray's bind: this machine is shared)."""
         name = "head" if not self.nodes else f"w{len(self.nodes)}"
+        for attempt in range(attempts):
+            node, port = self._start(name, num_cpus, attempt)
+            deadline = time.time() + START_S
+            while "Ray runtime started" not in node.log.read_text():
+                if node.proc.poll() is not None or time.time() > deadline:
+                    break
+                time.sleep(0.2)
+            else:
+                self.nodes.append(node)
+                if name == "head":
+                    self.address = f"{_node_ip(node.log)}:{port}"
+                return node
+            kill(marked(node.mark))
+            node.proc.kill()
+            node.proc.wait(timeout=30)
+        raise RuntimeError(f"ray start of {name} failed {attempts} times; the last said:\n"
+                           f"{node.log.read_text()[-3000:]}")
+
+    def _start(self, name: str, num_cpus: int, attempt: int) -> tuple[Node, int]:
+        """One `ray start --block` of a node, in a temp folder of its own."""
         args = [RAY, "start", f"--num-cpus={num_cpus}", f"--temp-dir={self.root / name}", "--block",
                 "--disable-usage-stats", "--object-store-memory=100000000",
                 f"--dashboard-agent-listen-port={free_port()}"]
@@ -142,20 +164,11 @@ class LocalCluster:
             args += ["--head", f"--port={port}", "--include-dashboard=false", f"--dashboard-port={free_port()}"]
         else:
             args += [f"--address={self.address}"]
-        mark, log = f"{self.root}/{name}", self.root / f"{name}.log"
+        mark, log = f"{self.root}/{name}", self.root / f"{name}.{attempt}.log"
         with open(log, "w") as fh:
             proc = subprocess.Popen(args, stdout=fh, stderr=subprocess.STDOUT, env={**self.env, MARK: mark},
                                     cwd=self.root, start_new_session=True)
-        node = Node(name, mark, proc, log)
-        self.nodes.append(node)
-        deadline = time.time() + START_S
-        while "Ray runtime started" not in log.read_text():
-            if proc.poll() is not None or time.time() > deadline:
-                raise RuntimeError(f"ray start of {name} failed:\n{log.read_text()[-3000:]}")
-            time.sleep(0.2)
-        if name == "head":
-            self.address = f"{_node_ip(log)}:{port}"
-        return node
+        return Node(name, mark, proc, log), port
 
     def strays(self) -> list[int]:
         """Processes of this cluster still alive (none after `stop`)."""
@@ -163,14 +176,14 @@ class LocalCluster:
 
     def stop(self) -> None:
         """Kill every process of every node (those whose parent died first too) and remove the temp folder."""
-        for _ in range(3):  # a raylet may spawn a worker while it is being killed
-            kill(self.strays())
-            for node in self.nodes:
-                if node.proc.poll() is None:
-                    node.proc.wait(timeout=30)
+        deadline = time.time() + 30  # a raylet may spawn a worker while it is killed; a killed process takes a moment
+        while (left := self.strays()) and time.time() < deadline:
+            kill(left)
             time.sleep(0.2)
-            if not self.strays():
-                break
+        for node in self.nodes:
+            if node.proc.poll() is None:
+                node.proc.kill()
+            node.proc.wait(timeout=30)
         shutil.rmtree(self.root, ignore_errors=True)
 
     def __enter__(self) -> "LocalCluster":

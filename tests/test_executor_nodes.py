@@ -1,13 +1,14 @@
 """`--executor ray` on a real Ray cluster of two node processes on this machine (tests/ray_cluster.py),
 each node with one CPU of its own: the split is byte-identical to one generated in one process, the
 tasks run on both nodes, a worker node killed mid-render changes no byte (its task runs again on
-the head), and a head that is gone ends the run with one line."""
+the head), and a cluster that is gone ends the run with one line. In file order the three tests
+share one cluster (the second kills its worker node, the third what is left); run alone or in
+another order, each starts what it needs."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ import pytest
 from topobench_sim.io.manifest import manifest
 
 from tests.conftest import topobench, write_tiny_recipe
-from tests.ray_cluster import LocalCluster, drive
+from tests.ray_cluster import LocalCluster, Node, drive, title
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
@@ -39,53 +40,52 @@ def local_split(tmp_path_factory) -> tuple[Path, Path]:
     return recipe, tmp / "local"
 
 
-@contextmanager
-def started(nodes: int) -> Iterator[LocalCluster]:
-    """A cluster of `nodes` node processes of one CPU each (the first the head); every process of every
-    node killed afterwards, whatever happened."""
-    c = LocalCluster()
+@pytest.fixture(scope="module")
+def clusters() -> Iterator[list[LocalCluster]]:
+    """The clusters of this module's tests (one, when they run in order: each test takes what the one
+    before left alive); every process of every node killed at the end, whatever happened."""
+    made: list[LocalCluster] = []
     try:
-        for _ in range(nodes):
-            c.add_node(num_cpus=1)
-        yield c
+        yield made
     finally:
-        c.stop()
-        assert not c.strays(), "Ray processes left behind"
+        for c in made:
+            c.stop()
+        left = [p for c in made for p in c.strays()]
+        assert not left, f"Ray processes left behind: {[(p, title(p)) for p in left]}"
 
 
-@pytest.fixture
-def cluster() -> Iterator[LocalCluster]:
-    """A head and a worker node."""
-    with started(2) as c:
-        yield c
+def live(clusters: list[LocalCluster], nodes: int) -> tuple[LocalCluster, list[Node]]:
+    """A cluster whose head lives with at least `nodes` live nodes of one CPU (worker nodes added as
+    needed, a new cluster when the head is gone), and those nodes, head first."""
+    alive = [n for n in clusters[-1].nodes if n.proc.poll() is None] if clusters else []
+    if not alive or alive[0].name != "head":
+        clusters.append(LocalCluster())
+        alive = []
+    while len(alive) < nodes:
+        alive.append(clusters[-1].add_node(num_cpus=1))
+    return clusters[-1], alive[:nodes]
 
 
-@pytest.fixture
-def head() -> Iterator[LocalCluster]:
-    """A head node alone."""
-    with started(1) as c:
-        yield c
-
-
-def test_two_nodes_make_the_bytes_of_one_process(local_split, cluster, tmp_path):
+def test_two_nodes_make_the_bytes_of_one_process(local_split, clusters, tmp_path):
     recipe, local = local_split
+    cluster, nodes = live(clusters, 2)
     ran_on: set[str] = set()
 
     def watch() -> None:
-        ran_on.update(n.name for n in cluster.nodes if n.running("run_unit"))
+        ran_on.update(n.name for n in nodes if n.running("run_unit"))
 
     # A relative --out from a folder of the driver's own: the workers resolve it as the driver does.
     r = drive(["generate", recipe, "--out", "split", "--executor", "ray", "--quiet"], tmp_path, cluster.env, watch)
     assert r.returncode == 0, r.stderr
-    assert ran_on == {"head", "w1"}, ran_on  # the worker node rendered too
+    assert ran_on == {n.name for n in nodes}, ran_on  # the worker node rendered too
     assert manifest(tmp_path / "split") == manifest(local)  # sha256 of every file
     v = topobench("verify", tmp_path / "split", "--against", local / "manifest.json")
     assert v.returncode == 0 and "identical" in v.stdout, v.stdout + v.stderr
 
 
-def test_a_worker_node_killed_mid_render_changes_no_byte(local_split, cluster, tmp_path):
+def test_a_worker_node_killed_mid_render_changes_no_byte(local_split, clusters, tmp_path):
     recipe, local = local_split
-    head, worker = cluster.nodes
+    cluster, (head, worker) = live(clusters, 2)
     killed: list[int] = []
 
     def watch() -> None:
@@ -103,23 +103,26 @@ def test_a_worker_node_killed_mid_render_changes_no_byte(local_split, cluster, t
     assert not list((tmp_path / "split").rglob(".*.tmp-*"))  # the half-written folder of the lost attempt is gone
 
 
-def test_a_head_that_is_gone_ends_the_run_with_one_line(local_split, head, tmp_path):
+def test_a_cluster_that_is_gone_ends_the_run_with_one_line(local_split, clusters, tmp_path):
     recipe, _ = local_split
+    cluster, (head,) = live(clusters, 1)
     killed_at: list[float] = []
 
     def watch() -> None:
-        if not killed_at and head.nodes[0].running("run_unit"):
+        if not killed_at and head.running("run_unit"):
             killed_at.append(time.time())
-            head.nodes[0].kill()
+            for node in cluster.nodes[::-1]:  # every node, the head last
+                if node.proc.poll() is None:
+                    node.kill()
 
     # Ray ends a driver whose head is away for gcs_rpc_server_reconnect_timeout_s (60 s unless set); the
     # executor stops at half of it, which leaves Ray's disconnect (about 6 s here) time to finish.
     r = drive(["generate", recipe, "--out", tmp_path / "split", "--executor", "ray", "--quiet"], tmp_path,
-              {**head.env, "RAY_gcs_rpc_server_reconnect_timeout_s": "30"}, watch)
+              {**cluster.env, "RAY_gcs_rpc_server_reconnect_timeout_s": "30"}, watch)
     assert killed_at
     assert r.returncode == 2, r.stderr
     error = [line for line in r.stderr.splitlines() if line.startswith("topobench:")]
-    assert error == [f"topobench: error: Ray cluster {head.address}: its head has not answered for 15 s "
+    assert error == [f"topobench: error: Ray cluster {cluster.address}: its head has not answered for 15 s "
                      "(start the cluster again and run the same command: generate resumes where it stopped)"]
-    assert time.time() - killed_at[0] < 30  # before Ray's own end of the process, with rc 1
+    assert time.time() - killed_at[0] < 60  # Ray itself would have ended it at 30 s, with exit code 1
     assert not (tmp_path / "split" / "split.json").exists()

@@ -154,17 +154,21 @@ def _run_ray(fn, tasks, executor: Executor, weights, bar, results) -> None:
     cwd = os.getcwd()
     pending = {remote.remote(cwd, fn, t): i for i, t in enumerate(tasks)}
     head = _host_port(ray.get_runtime_context().gcs_address)
-    # Ray ends the driver process itself when the head is away this long; stop first, with one line.
+    # Ray ends the driver process itself when the head is away this long; stop first, with one line,
+    # leaving Ray's disconnect (about 6 s) the other half.
     patience = float(os.environ.get("RAY_gcs_rpc_server_reconnect_timeout_s", 60)) / 2
-    away_since = None
+    seen = time.monotonic()  # when the head last answered
     while pending:
-        done, _ = ray.wait(list(pending), num_returns=1, timeout=PROBE_S)
+        away = time.monotonic() - seen > PROBE_S + 1  # then look every second
+        done, _ = ray.wait(list(pending), num_returns=1, timeout=1.0 if away else PROBE_S)
         if not done:
-            away_since = None if head is None or _answers(*head) else away_since or time.monotonic()
-            if away_since is not None and time.monotonic() - away_since >= patience:
+            if head is None or _answers(*head):
+                seen = time.monotonic()
+            elif time.monotonic() - seen >= patience:
                 raise InputError(f"Ray cluster {head[0]}:{head[1]}", f"its head has not answered for {patience:.0f} s",
                                  "start the cluster again and run the same command: generate resumes where it stopped")
             continue
+        seen = time.monotonic()  # a result came: the cluster works
         for ref in done:
             i = pending.pop(ref)
             try:
