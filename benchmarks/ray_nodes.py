@@ -9,7 +9,7 @@ retries, the same bytes), not a cluster, for the two nodes share the two cores w
 which embeds and judges between rounds. Cluster start-up is timed apart and not counted in a run.
 
 Run: .venv/bin/python benchmarks/ray_nodes.py [--recipe tiny] [--worlds 1] [--rounds 2] [--work DIR]
-(four generations of the recipe per round: 25 min for two rounds of the tiny recipe here, loaded)
+(four generations of the recipe per round: 5-7 min per round of the tiny recipe here, 12 min loaded)
 """
 
 from __future__ import annotations
