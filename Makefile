@@ -35,10 +35,10 @@ demo: assets
 	$(BIN)/topobench report $(DEMO_OUT)/run --out $(DEMO_OUT)/report --force
 
 test: assets
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist worksteal
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup
 
 test-fast: assets
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist worksteal -m "not slow"
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow"
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

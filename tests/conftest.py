@@ -80,15 +80,39 @@ def write_tiny_recipe(folder: Path) -> Path:
     return recipe
 
 
+@contextlib.contextmanager
+def shared_folder(tmp_path_factory, name: str):
+    """A folder every test worker of this session shares (pytest-xdist), held under a lock while the
+    block runs: what one worker builds there, the others find built. Readers must not write into it."""
+    from filelock import FileLock
+
+    root = tmp_path_factory.getbasetemp()
+    if root.name.startswith("popen-gw"):
+        root = root.parent  # the workers' folders are siblings under the session's
+    with FileLock(str(root / f"{name}.lock")):
+        yield root / name
+
+
 @pytest.fixture(scope="session")
 def tiny_split(tmp_path_factory) -> Path:
     """The tiny recipe generated once per test session by the console script, as a user runs it (what it
-    printed kept beside the split, in generate.out)."""
-    tmp = tmp_path_factory.mktemp("tiny")
-    r = topobench_process("generate", write_tiny_recipe(tmp / "recipe"), "--out", tmp / "split", "--quiet")
-    assert r.returncode == 0, r.stderr
-    (tmp / "generate.out").write_text(r.stdout)
+    printed kept beside the split, in generate.out); one generation shared by all test workers."""
+    with shared_folder(tmp_path_factory, "tiny") as tmp:
+        if not (tmp / "generate.out").is_file():
+            r = topobench_process("generate", write_tiny_recipe(tmp / "recipe"), "--out", tmp / "split", "--quiet")
+            assert r.returncode == 0, r.stderr
+            (tmp / "generate.out").write_text(r.stdout)
     return tmp / "split"
+
+
+def pytest_collection_modifyitems(config, items):
+    """A module whose tests share a module-scoped fixture runs on one worker (`--dist loadgroup`), so no
+    other worker builds the fixture again."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        defs = info.name2fixturedefs.values() if info is not None else ()
+        if any(d.scope == "module" for ds in defs for d in ds):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
 
 
 def plain_camera(width: int, height: int, fov_deg: float = 75.0, height_m: float = 1.3):

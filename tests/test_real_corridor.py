@@ -1,19 +1,16 @@
 """The real-data path on a real pair: the Milford 2013 corridor (tests/data/corridor, MIT via VPR-Bench),
 written in the TUM RGB-D layout, imported, mined (validation cases of both its types), evaluated with the
 shipped suite (all six baselines, FAB-MAP on its default codebook: the split has no training
-traversals) and re-checked; then the sim-to-real flow in miniature: the tiny synthetic recipe
-generated with --match against the mined corridor, evaluated with the same suite, and `transfer`
-comparing the two (tests/report/test_transfer.py opens a report of two sources in headless Chromium)."""
+traversals) and re-checked. The sim-to-real flow's parts are tested on their own (generate --match:
+tests/generate/test_match.py; transfer onto a split without A.O. cases: tests/report/test_transfer.py);
+scripts/sim-to-real.sh runs it on this pair."""
 
-import json
 import shutil
 from pathlib import Path
 
-import numpy as np
 import pytest
-from scipy.stats import kendalltau
 
-from tests.conftest import topobench, topobench_process
+from tests.conftest import topobench
 from topobench_sim.check import check_split
 from topobench_sim.io.results import read_results
 from topobench_sim.io.split import read_split
@@ -60,18 +57,6 @@ def corridor(tmp_path_factory) -> Path:
     return tmp
 
 
-@pytest.fixture(scope="module")
-def matched(corridor) -> Path:
-    """The tiny recipe calibrated to the mined corridor (two bands per type: a tiny world fills few),
-    evaluated with the same suite."""
-    out = corridor / "matched"
-    r = topobench_process("generate", "tiny", "--match", corridor / "split", "--match-bands", "2", "--out", out, "--quiet")
-    assert r.returncode == 0, r.stderr
-    (corridor / "generate.txt").write_text(r.stdout)
-    run("evaluate", out, "--suite", SUITE, "--out", corridor / "matched-run", "--quiet")
-    return out
-
-
 def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
     split = read_split(corridor / "split")
     assert not (corridor / "split" / "training").exists()
@@ -99,45 +84,3 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
     stats = run("stats", corridor / "split").stdout
     assert "## Roles" in stats and "| corridor-ref-mined | val |" in stats
 
-
-def test_a_synthetic_split_matched_to_the_corridor_reports_every_band(corridor, matched):
-    report = json.loads((matched / "generation" / "report.json").read_text())["match"]
-    assert report["split"] == "corridor-ref-mined" and {b["type"] for b in report["strata"]} == {"A+P", "P.O."}
-    short = [b for b in report["strata"] if b["achieved"] < b["requested"]]
-    assert len(report["unfilled"]) == len(short)        # every band that could not be filled, by name …
-    printed = (corridor / "generate.txt").read_text()
-    for line in report["unfilled"]:
-        assert f"unfilled: {line}" in printed            # … and said so by the command
-    split = read_split(matched)
-    for b in report["strata"]:                           # never widened: every kept case lies in a band
-        assert b["achieved"] <= b["requested"]
-    assert all(any(s["type"] == c.type and s["low"] <= c.ratio <= s["high"] for s in report["strata"])
-               for c in split.cases if c.type != "A.O.")
-    # The type the corridor lacks keeps the recipe's own count, so the split has operating points.
-    assert {c.type for c in split.cases if c.role == "val"} == {"A+P", "P.O.", "A.O."}
-
-
-def test_transfer_from_the_matched_split_to_the_corridor(corridor, matched):
-    out = corridor / "transfer"
-    printed = run("transfer", corridor / "matched-run", corridor / "run", "--out", out).stdout
-    doc = json.loads((out / "transfer.json").read_text())
-    # The corridor has no A.O. case: its own operating points are undefined, only A's thresholds apply.
-    assert {c["mode"] for c in doc["comparisons"]} == {"a_on_b"}
-    assert any("only A's thresholds on B" in n for n in doc["notes"]) and "only A's thresholds on B" in printed
-    mappers = {c["mapper"] for c in doc["comparisons"]}
-    assert mappers == {"gm", "sm-med", "sm-all", "pbu", "fabmap", "ratslam"}
-    for point, per in doc["summary"]["a_on_b"].items():
-        if point == "all points":
-            continue
-        comps = [c for c in doc["comparisons"] if c["point"] == point]
-        for key in ("A+P", "P.O."):                     # Kendall's τ-b against scipy's
-            x = [c["a"]["types"][key]["rate"] for c in comps]
-            y = [c["b"]["types"][key]["rate"] for c in comps]
-            ok = [(a, b) for a, b in zip(x, y) if a is not None and b is not None]
-            theirs = kendalltau(*zip(*ok), variant="b").statistic if len(ok) > 1 else np.nan
-            ours = per["kendall"][key]["tau"]
-            assert (ours is None and np.isnan(theirs)) or ours == pytest.approx(theirs, abs=1e-12), (point, key)
-        assert per["kendall"]["BLA"]["tau"] is None      # BLA needs A.O. cases, which the corridor lacks
-        ag = per["agreement"]
-        assert ag["agree"] + ag["differ"] + ag["too few"] == sum(len(c["bins"]) for c in comps)
-    assert (out / "transfer.png").read_bytes()[:4] == b"\x89PNG"

@@ -99,7 +99,9 @@ def mined(tmp_path_factory, twin_world):
                              Condition("day"), tmp / "map")
     t = plan_route(world, oracle, RouteSpec(("corridor-1", "corridor-0", "room-0", "corridor-0", "corridor-2", "room-4"),
                                             spacing=0.5, seed=2))
-    write_rendered_traversal(world, t, Condition("dusk", intensity=0.9), tmp / "test")
+    # A dimmer day: at dusk the identical twin (seen from other viewpoints, 160×120) falls below τ_a under
+    # the VPR typing model, as a real twin under other light may; this test is about the twin aliasing.
+    write_rendered_traversal(world, t, Condition("day", intensity=0.9), tmp / "test")
     # All test roles: this small split is about what the windows are (roles are tested on their own).
     split = mine(tmp / "map", [tmp / "test"], tmp / "split", plan=_kidnapped(), val_share=0.0, progress=False)
     return world, split, tmp / "split"

@@ -100,8 +100,12 @@ def test_a_finished_split_is_not_overwritten(tiny_split, recipe):
 
 
 @pytest.mark.slow
-def test_an_interrupted_generation_resumes_to_the_same_bytes(tiny_split, recipe, tmp_path):
-    # Kill a run once its first traversal is on disk, then start it again.
+def test_an_interrupted_generation_resumes_in_worker_processes_to_the_same_bytes(tiny_split, tmp_path):
+    # Kill a run once its first traversal is on disk, then start it again with two worker processes and
+    # the recipe copied into another folder: split.json records the scenes as the recipe names them, so
+    # the copy is the same split. (Ray makes the same bytes too, on a real cluster of two node processes:
+    # tests/test_executor_nodes.py.)
+    recipe = write_tiny_recipe(tmp_path / "elsewhere")
     cut = tmp_path / "cut"
     proc = subprocess.Popen([TOPOBENCH, "generate", str(recipe), "--out", str(cut), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -111,19 +115,9 @@ def test_an_interrupted_generation_resumes_to_the_same_bytes(tiny_split, recipe,
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (cut / "split.json").exists()
-    r = run("generate", str(recipe), "--out", str(cut), "--quiet")
+    r = run("generate", str(recipe), "--out", str(cut), "--quiet", "--jobs", "2")
     assert r.returncode == 0, r.stderr
     assert _manifest(cut) == _manifest(tiny_split)
-
-
-@pytest.mark.slow
-def test_worker_processes_make_the_same_bytes_from_a_copied_recipe(tiny_split, tmp_path):
-    # split.json records the scenes as the recipe names them, so a copy in another folder is the same split.
-    # (Ray makes the same bytes too, on a real cluster of two node processes: tests/test_executor_nodes.py.)
-    recipe = write_tiny_recipe(tmp_path / "elsewhere")
-    r = run("generate", str(recipe), "--out", str(tmp_path / "other"), "--quiet", "--jobs", "2")
-    assert r.returncode == 0, r.stderr
-    assert _manifest(tmp_path / "other") == _manifest(tiny_split)
 
 
 def test_recipe_errors(tmp_path):

@@ -139,6 +139,27 @@ def test_bad_input_is_one_line_and_exit_2(runs, tmp_path):
     assert refused(runs / "run-a", runs / "run-b", "--out", runs / "transfer")  # exists, no --force
 
 
+def test_onto_a_split_without_a_o_cases_only_a_s_thresholds_apply(runs, tmp_path):
+    # B without A.O. cases (as a real corridor, whose every query frame revisits the map): its operating
+    # points are undefined, so only A's thresholds are applied to it, and the note says so.
+    full = read_split(EXAMPLE_SPLIT)
+    shutil.copytree(EXAMPLE_SPLIT, tmp_path / "split-c")
+    sub = Split(full.params, tuple(c for c in full.cases if c.type != "A.O."), full.recipe)
+    write_split_files(sub, tmp_path / "split-c")
+    _write_predictions(tmp_path / "hand.csv", sub, _a)
+    r = topobench("evaluate", tmp_path / "split-c", "--predictions", tmp_path / "hand.csv", "--model", "reference",
+                  "--out", tmp_path / "run-c", "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = topobench("transfer", runs / "run-a", tmp_path / "run-c", "--out", tmp_path / "transfer")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "transfer" / "transfer.json").read_text())
+    assert {c["mode"] for c in doc["comparisons"]} == {"a_on_b"}
+    assert any("only A's thresholds on B" in n for n in doc["notes"]) and "only A's thresholds on B" in r.stdout
+    for point, per in doc["summary"]["a_on_b"].items():
+        if point != "all points":
+            assert per["kendall"]["BLA"]["tau"] is None  # BLA needs A.O. cases, which B lacks
+
+
 def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(runs):
     from topobench_sim.report.browser import check_page
 

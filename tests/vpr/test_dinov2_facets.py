@@ -53,6 +53,8 @@ def test_cut_graph_stops_at_the_value_projection():
     assert "layer.7/attention/attention/query" not in names and "layer.8/" not in names  # nothing after it
     assert [d.dim_value for d in graph.input[0].type.tensor_type.shape.dim[1:]] == [3, 168, 224]
     assert facets.tokens == 12 * 16
+    # The position embeddings, interpolated to the fixed size, are constants now: no Resize is left to run.
+    assert "Resize" not in {n.op_type for n in graph.node}
 
 
 def test_vlad_on_the_real_corridor_with_a_vocabulary_from_its_map():

@@ -23,11 +23,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--whitening", type=Path, default=None, help="whitening .npz from `topobench vpr whiten`")
     p.add_argument("--vocabulary", type=Path, default=None, help="a VLAD model's vocabulary .npz from "
                    "`topobench vpr vocabulary`")
-    p.add_argument("--batch", type=int, default=4, help="images per inference batch (4 is fastest on 2 cores)")
+    p.add_argument("--batch", type=int, default=8, help="images per inference batch (8: the DINOv2 VLAD models reach 43 img/s on 2 cores, benchmarks/vpr.py)")
 
 
 def run(args: argparse.Namespace) -> int:
-    from topobench_sim.vpr.cache import embed_named
+    from topobench_sim.vpr.split_models import embed_named
 
     from topobench_sim.errors import InputError
 

@@ -42,7 +42,7 @@ def _cached_rows(root: Path, model_id: str, name: str) -> dict[str, np.ndarray]:
     return dict(zip(hashes, desc))
 
 
-def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 4, progress: bool = True,
+def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 8, progress: bool = True,
                     root: Path | None = None) -> np.ndarray:
     """Descriptors of every frame of a traversal (rows in frames.csv order), embedding only new images.
     They are cached under `root/descriptors/` (default: the folder that owns the traversal)."""
@@ -97,29 +97,7 @@ def traversal_dirs(path: Path) -> list[Path]:
                      "pass a split folder or a traversal folder")
 
 
-def embed_path(model: VPRModel, path: Path, batch: int = 4, progress: bool = True) -> dict[str, np.ndarray]:
+def embed_path(model: VPRModel, path: Path, batch: int = 8, progress: bool = True) -> dict[str, np.ndarray]:
     """Embed every traversal under `path` (a split or a traversal); returns name → descriptors."""
     return {d.name: embed_traversal(model, d, batch, progress) for d in traversal_dirs(path)}
 
-
-def embed_named(path: Path, name: str, fitted: Path | None = None, batch: int = 4,
-                progress: bool = True) -> tuple[str, int, int, Path]:
-    """`topobench embed`: every traversal under `path` with model `name` — with the whitening or, for a
-    VLAD model, the vocabulary in the .npz `fitted` when given, else the one a split at `path` stores for
-    it; returns (model id, rows, traversals, descriptor folder)."""
-    from topobench_sim.vpr.registry import get_model
-    from topobench_sim.vpr.split_models import fit_path, load_fitted
-    from topobench_sim.vpr.vlad import PatchModel
-
-    model = get_model(name)
-    stored = fit_path(path, model)  # a split embeds with what it stores for the model, unless told otherwise
-    if fitted is None and stored.is_file():
-        fitted = stored
-    if fitted is not None:
-        model = load_fitted(model, fitted)
-    elif isinstance(model, PatchModel):
-        raise InputError(name, "is a VLAD model: it needs a vocabulary",
-                         "fit one with `topobench vpr vocabulary` and pass --vocabulary")
-    dirs = traversal_dirs(path)
-    out = {d.name: embed_traversal(model, d, batch, progress) for d in dirs}
-    return model.id, sum(len(v) for v in out.values()), len(out), descriptor_root(dirs[0]) / "descriptors" / model.id

@@ -204,3 +204,25 @@ def fit_vocabulary_file(paths: Sequence[Path], name: str, k: int | None, out: Pa
     vocab = vocabulary_from_frames(base, images, k or base.vocabulary_k, max_frames, seed, progress)
     vocab.save(out)
     return vocab
+
+
+def embed_named(path: Path, name: str, fitted: Path | None = None, batch: int = 8,
+                progress: bool = True) -> tuple[str, int, int, Path]:
+    """`topobench embed`: every traversal under `path` with model `name` — with the whitening or, for a
+    VLAD model, the vocabulary in the .npz `fitted` when given, else the one a split at `path` stores for
+    it; returns (model id, rows, traversals, descriptor folder)."""
+    from topobench_sim.vpr.cache import descriptor_root, embed_traversal, traversal_dirs
+    from topobench_sim.vpr.registry import get_model
+
+    model = get_model(name)
+    stored = fit_path(path, model)  # a split embeds with what it stores for the model, unless told otherwise
+    if fitted is None and stored.is_file():
+        fitted = stored
+    if fitted is not None:
+        model = load_fitted(model, fitted)
+    elif isinstance(model, PatchModel):
+        raise InputError(name, "is a VLAD model: it needs a vocabulary",
+                         "fit one with `topobench vpr vocabulary` and pass --vocabulary")
+    dirs = traversal_dirs(path)
+    out = {d.name: embed_traversal(model, d, batch, progress) for d in dirs}
+    return model.id, sum(len(v) for v in out.values()), len(out), descriptor_root(dirs[0]) / "descriptors" / model.id

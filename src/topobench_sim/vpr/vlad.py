@@ -38,7 +38,7 @@ class PatchModel(Protocol):
     licence: str
     vocabulary_k: int  # the k a vocabulary is fitted with unless a recipe or command says otherwise
 
-    def patches(self, images: Sequence[np.ndarray], batch: int = 4) -> np.ndarray:
+    def patches(self, images: Sequence[np.ndarray], batch: int = 8) -> np.ndarray:
         """(n, P, dim) float32 patch features of RGB uint8 images."""
         ...
 
@@ -201,7 +201,7 @@ class VladModel:
         self.dim = vocabulary.k * base.dim
         self.licence = base.licence
 
-    def embed(self, images: Sequence[np.ndarray], batch: int = 4, progress: bool = False) -> np.ndarray:
+    def embed(self, images: Sequence[np.ndarray], batch: int = 8, progress: bool = False) -> np.ndarray:
         """VLAD descriptors (n, k·d), float32, rows L2-normalised."""
         if len(images) == 0:
             return np.zeros((0, self.dim), np.float32)
