@@ -14,7 +14,7 @@ import numpy as np
 from topobench_sim.ambiguity.drift import TOLERANCE
 from topobench_sim.ambiguity.classify import sequence_similarity
 from topobench_sim.ambiguity.rederive import case_poses, case_similarity, rederive
-from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, nearest_mapping_distance
+from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, nearest_mapping_distance, pairwise_distance
 from topobench_sim.errors import InputError
 from topobench_sim.records import Case, Split, SplitParams
 from topobench_sim.world.recipe import SceneRecipe
@@ -81,7 +81,8 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
     elif case.is_revisit:
         members = list(v.gt[-1])
         if members:  # a route never beats the straight line
-            straight = np.min(np.linalg.norm(prior.xy[:, None, :] - prior.xy[None, members, :], axis=2), axis=1)
+            pts = prior.points
+            straight = np.min(pairwise_distance(pts, pts[members]), axis=1)
             short = np.flatnonzero(np.asarray(case.route_to_gt) < straight - ROUTE_SLACK)
             if len(short):
                 j = int(short[0])
@@ -92,12 +93,12 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
 
 def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) -> list[str]:
     """Validation and test cases never share a place: in each environment, no validation case's test
-    keyframe within `halo` (straight line) of a test case's; both variants of a window share a role."""
+    keyframe within `halo` (straight line, 3D) of a test case's; both variants of a window share a role."""
     out = []
     by_env: dict[str, dict[str, list[tuple[Case, np.ndarray]]]] = defaultdict(lambda: defaultdict(list))
     window_roles: dict[tuple[str, tuple[int, ...]], set[str]] = defaultdict(set)
     for c in cases:
-        by_env[c.env][c.role].append((c, poses[c.test.traversal].take(np.asarray(c.test.frames)).xy))
+        by_env[c.env][c.role].append((c, poses[c.test.traversal].take(np.asarray(c.test.frames)).points))
         window_roles[(c.test.traversal, c.test.frames)].add(c.role)
     for env, roles in sorted(by_env.items()):
         if not roles.get("val") or not roles.get("test"):
@@ -105,7 +106,7 @@ def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) 
         test_xy = np.concatenate([xy for _, xy in roles["test"]])
         owner = [c.id for c, xy in roles["test"] for _ in range(len(xy))]
         for c, xy in roles["val"]:
-            d = np.linalg.norm(xy[:, None, :] - test_xy[None, :, :], axis=2)
+            d = pairwise_distance(xy, test_xy)
             if d.min() <= halo:
                 i, j = np.unravel_index(int(np.argmin(d)), d.shape)
                 out.append(f"{c.id}: validation case within {d.min():.2f} m of test case {owner[j]} "
@@ -224,7 +225,7 @@ class SplitRoutes:
             if self.unknown_environment(case):
                 return None
             oracle = self._oracle(case.env)
-            return lambda prior, members: oracle.distances(prior.xy[list(members)], prior.xy).min(axis=0)
+            return lambda prior, members: oracle.distances(prior.points[list(members)], prior.points).min(axis=0)
         if "scenes" in self.split.recipe:
             return None
         from topobench_sim.ambiguity.mining import travel_route
@@ -233,7 +234,7 @@ class SplitRoutes:
                   self._travelled(case.intermediate.traversal)[list(case.intermediate.frames)]
                   if case.intermediate.frames else np.zeros(0)]
         segment = np.r_[np.zeros(len(case.map.frames)), np.ones(len(case.intermediate.frames))]
-        return lambda prior, members: travel_route(s, prior.xy, segment)[:, list(members)].min(axis=1)
+        return lambda prior, members: travel_route(s, prior.xy, segment, prior.z)[:, list(members)].min(axis=1)
 
 
 def check_split(split_dir: Path, routes: SplitRoutes | None = None) -> list[str]:

@@ -22,7 +22,7 @@ import numpy as np
 from topobench_sim.ambiguity.mining import (KEYFRAME_SIM, Candidate, Track, WindowPlan, derive_novel,
                                             keyframes_by_similarity, measure_windows, travel_route)
 from topobench_sim.ambiguity.roles import RoleWindow, block_roles, role_counts, window_role
-from topobench_sim.ambiguity.window import Poses
+from topobench_sim.ambiguity.window import Poses, frame_poses
 from topobench_sim.errors import InputError
 from topobench_sim.io.atomic import link_or_copy, staged_dir
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
@@ -47,7 +47,7 @@ def keyframe_track(trav: Traversal, desc: np.ndarray, threshold: float = KEYFRAM
     """The keyframes of a traversal by the similarity rule, with their poses and descriptors."""
     rows = keyframes_by_similarity(desc, threshold)
     fr = [trav.frames[i] for i in rows]
-    return Track(trav.name, rows, Poses(np.array([[f.x, f.y] for f in fr]).reshape(-1, 2), np.array([f.yaw for f in fr])),
+    return Track(trav.name, rows, frame_poses(fr),
                  np.array([f.s for f in fr]), desc[rows])
 
 
@@ -64,8 +64,8 @@ def mine_windows(mapt: Track, tests: Sequence[Track], params: MeasureParams, pla
     derived from it (when there is one)."""
     out = []
     for test in tests:
-        xy = np.concatenate([mapt.poses.xy, test.poses.xy])
-        route = travel_route(np.r_[mapt.s, test.s], xy, np.r_[np.zeros(len(mapt)), np.ones(len(test))])
+        both = Poses.concat(mapt.poses, test.poses)
+        route = travel_route(np.r_[mapt.s, test.s], both.xy, np.r_[np.zeros(len(mapt)), np.ones(len(test))], both.z)
         for c in measure_windows(mapt, test, route, params, plan):
             derived = derive_novel(c, mapt, test, params)
             out += [c] if derived is None else [c, derived]
@@ -87,7 +87,7 @@ def test_roles(tests: Sequence[Track], windows: Sequence[Candidate], params: Mea
     those that hold the typed `windows` (ambiguity/roles.py)."""
     index = {t.name: i for i, t in enumerate(tests)}
     typed = [RoleWindow(index[w.test], w.test_keys, w.type) for w in windows if w.type is not None and w.test in index]
-    drawn = block_roles([t.poses.xy for t in tests], typed, val_share, seed, BLOCK_WINDOWS * params.L, params.halo,
+    drawn = block_roles([t.poses.points for t in tests], typed, val_share, seed, BLOCK_WINDOWS * params.L, params.halo,
                         key=env)
     return TestRoles({t.name: r for t, r in zip(tests, drawn.roles)}, drawn.notes)
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from topobench_sim.ambiguity.classify import at_precision, similarity
-from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, Verdict, judge_window
+from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, Verdict, judge_window, pairwise_distance
 from topobench_sim.records import VARIANTS, MeasureParams
 
 KEYFRAME_SIM = 0.8
@@ -29,12 +29,14 @@ def keyframes_by_similarity(desc: np.ndarray, threshold: float = KEYFRAME_SIM) -
     return np.array(kept, dtype=np.int64)
 
 
-def travel_route(s: np.ndarray, xy: np.ndarray, segment: np.ndarray) -> np.ndarray:
+def travel_route(s: np.ndarray, xy: np.ndarray, segment: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
     """Route distance for real data: |Δs| between keyframes of one traversal (the paper's rule), the
-    straight-line distance (a lower bound) between keyframes of different traversals (`segment` ids)."""
+    straight-line distance (a lower bound; 3D when the heights `z` are given) between keyframes of
+    different traversals (`segment` ids)."""
     s, xy, segment = np.asarray(s, float), np.asarray(xy, float)[:, :2], np.asarray(segment)
+    pts = xy if z is None else np.column_stack([xy, np.asarray(z, float).reshape(-1)])
     along = np.abs(s[:, None] - s[None, :])
-    across = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+    across = np.linalg.norm(pts[:, None] - pts[None], axis=2)
     return np.where(segment[:, None] == segment[None, :], along, across)
 
 
@@ -133,7 +135,7 @@ def _longest_run(idx: np.ndarray) -> np.ndarray:
 
 def derive_novel(cand: Candidate, mapt: Track, test: Track, params: MeasureParams) -> Candidate | None:
     """The A.O. window made from a revisit window by deleting from the map every mapping keyframe
-    within the halo (straight line) of any of its test keyframes, judged again by the kernel (novel by
+    within the halo (straight line, 3D) of any of its test keyframes, judged again by the kernel (novel by
     construction; a case only when the remaining map aliases it, S⁻ ≥ τ_a); None when the window is
     no revisit or nothing of the map is left. The map kept is the longest contiguous piece of what is
     left: a map with a hole would show a mapper, by the odometry step across it, which cases were
@@ -141,7 +143,7 @@ def derive_novel(cand: Candidate, mapt: Track, test: Track, params: MeasureParam
     if cand.verdict.kind != REVISIT:
         return None
     keys, inter = np.array(cand.test_keys), np.array(cand.inter_keys, dtype=np.intp)
-    dist = np.linalg.norm(np.asarray(mapt.poses.xy)[:, None, :] - np.asarray(test.poses.xy)[keys][None, :, :], axis=2)
+    dist = pairwise_distance(mapt.poses.points, test.poses.points[keys])
     keep = _longest_run(np.flatnonzero(dist.min(axis=1) > params.halo))
     if len(keep) == 0:
         return None

@@ -62,10 +62,11 @@ class _Blocks:
     """The blocks of the test tracks and, per block, the keyframes it holds and those within the halo of it."""
 
     def __init__(self, tracks: Sequence[np.ndarray], block: int, halo: float) -> None:
-        xy = [np.asarray(t, float).reshape(-1, 2) for t in tracks]
+        dims = max((np.asarray(t).shape[-1] for t in tracks if np.asarray(t).ndim == 2), default=2)
+        xy = [np.asarray(t, float).reshape(-1, dims) for t in tracks]
         self.sizes = [len(t) for t in xy]
         self.offsets = np.r_[0, np.cumsum(self.sizes)].astype(np.int64)
-        allxy = np.concatenate(xy) if xy else np.zeros((0, 2))
+        allxy = np.concatenate(xy) if xy else np.zeros((0, dims))
         self.ids = [(t, b) for t, n in enumerate(self.sizes) for b in range(math.ceil(n / block))]
         self.members, self.shadow = [], []
         for t, b in self.ids:
@@ -102,13 +103,13 @@ def block_roles(tracks: Sequence[np.ndarray], windows: Sequence[RoleWindow], sha
                 halo: float, key: str = "", min_cases: int = MIN_VALIDATED) -> BlockRoles:
     """Validation blocks chosen among the stretches that hold cases, so that validation has cases.
 
-    Each test track (xy keyframes of one environment) is cut into contiguous blocks of `block`
-    keyframes. Blocks join validation one at a time, in a seeded order, each the one that brings
+    Each test track (keyframe points of one environment: x, y, or x, y, z) is cut into contiguous
+    blocks of `block` keyframes. Blocks join validation one at a time, in a seeded order, each the one that brings
     validation closest to round(share · n) windows of every type (at least one for a type with
     `min_cases` or more), without taking the last test case of a type; blocks that hold no case
     window are never chosen. Validation blocks keep their places: every test keyframe within `halo`
-    metres (straight line) of a validation keyframe, in any track of the environment, becomes a gap
-    — so a route that loops back, or a second traversal of the same place, cannot carry it into the
+    metres (straight line, 3D where the points carry z) of a validation keyframe, in any track of
+    the environment, becomes a gap — so a route that loops back, or a second traversal of the same place, cannot carry it into the
     test set. A type that should be validated and is not gets a note saying why.
     """
     blocks = _Blocks(tracks, block, halo)

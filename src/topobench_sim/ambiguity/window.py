@@ -27,21 +27,48 @@ DROP_REASONS: tuple[str, ...] = (PARTIAL, UNRECOGNISABLE, BELOW_TAU_A, NO_FULL_W
 
 @dataclass(frozen=True)
 class Poses:
-    """Planar poses of keyframes: xy (n, 2) in metres and yaw (n,) in radians."""
+    """Poses of keyframes: xy (n, 2) in metres, yaw (n,) in radians and, where known, the camera's
+    height z (n,) in metres. Distances are 3D when z is given (DESIGN §3: the same x, y on another
+    storey is another place); a constant z (one storey) gives exactly the planar distances."""
 
     xy: np.ndarray
     yaw: np.ndarray
+    z: np.ndarray | None = None
 
     def take(self, idx) -> "Poses":
         """The poses of the given rows."""
         idx = np.asarray(idx, dtype=np.intp)
-        return Poses(np.asarray(self.xy)[idx], np.asarray(self.yaw)[idx])
+        return Poses(np.asarray(self.xy)[idx], np.asarray(self.yaw)[idx],
+                     None if self.z is None else np.asarray(self.z)[idx])
+
+    @property
+    def points(self) -> np.ndarray:
+        """(n, 2) x, y, or (n, 3) x, y, z where z is known: what distances are measured between."""
+        xy = np.asarray(self.xy, float).reshape(-1, 2)
+        return xy if self.z is None else np.column_stack([xy, np.asarray(self.z, float).reshape(-1)])
 
     @staticmethod
     def concat(*parts: "Poses") -> "Poses":
-        """Poses of several sequences one after the other."""
+        """Poses of several sequences one after the other (with z where every part has it)."""
+        z = None if any(p.z is None for p in parts) or not parts else \
+            np.concatenate([np.asarray(p.z, float).reshape(-1) for p in parts])
         return Poses(np.concatenate([np.asarray(p.xy, float).reshape(-1, 2) for p in parts]),
-                     np.concatenate([np.asarray(p.yaw, float).reshape(-1) for p in parts]))
+                     np.concatenate([np.asarray(p.yaw, float).reshape(-1) for p in parts]), z)
+
+
+def frame_poses(frames) -> Poses:
+    """The poses of traversal frames (records.Frame: x, y, z, yaw), with their heights."""
+    frames = list(frames)
+    return Poses(np.array([[f.x, f.y] for f in frames], float).reshape(-1, 2), np.array([f.yaw for f in frames], float),
+                 np.array([f.z for f in frames], float))
+
+
+def pairwise_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(len(a), len(b)) straight-line distances between points (rows of 2 or 3 coordinates; a point
+    without z is compared in the plane)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    a, b = (a, b) if a.shape[1] == b.shape[1] else (a[:, :2], b[:, :2])
+    return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
 
 
 @dataclass(frozen=True)
@@ -65,20 +92,21 @@ class Verdict:
 
 
 def ground_truth(test: Poses, prior: Poses, radius: float = 1.5, heading_deg: float = 90.0) -> tuple[tuple[int, ...], ...]:
-    """Per test keyframe, the map indices within `radius` metres and `heading_deg` of heading: poses only."""
-    txy, pxy = np.asarray(test.xy, float).reshape(-1, 2), np.asarray(prior.xy, float).reshape(-1, 2)
-    d = np.linalg.norm(txy[:, None, :] - pxy[None, :, :], axis=2)
+    """Per test keyframe, the map indices within `radius` metres (3D where the poses carry z) and
+    `heading_deg` of heading: poses only."""
+    d = pairwise_distance(test.points, prior.points)
     dh = np.abs(np.angle(np.exp(1j * (np.asarray(test.yaw, float)[:, None] - np.asarray(prior.yaw, float)[None, :]))))
     ok = (d <= radius) & (dh <= np.radians(heading_deg) + 1e-12)
     return tuple(tuple(int(j) for j in np.flatnonzero(row)) for row in ok)
 
 
 def nearest_mapping_distance(test: Poses, mapping: Poses) -> np.ndarray:
-    """Per test keyframe, the straight-line distance to the nearest mapping keyframe (inf for an empty map)."""
-    txy, mxy = np.asarray(test.xy, float).reshape(-1, 2), np.asarray(mapping.xy, float).reshape(-1, 2)
-    if len(mxy) == 0:
-        return np.full(len(txy), np.inf)
-    return np.min(np.linalg.norm(txy[:, None, :] - mxy[None, :, :], axis=2), axis=1)
+    """Per test keyframe, the straight-line distance (3D where the poses carry z) to the nearest
+    mapping keyframe (inf for an empty map)."""
+    tp, mp = test.points, mapping.points
+    if len(mp) == 0:
+        return np.full(len(tp), np.inf)
+    return np.min(pairwise_distance(tp, mp), axis=1)
 
 
 def judge_window(sim: np.ndarray, test: Poses, prior: Poses, n_mapping: int, params: MeasureParams, *,
@@ -92,7 +120,7 @@ def judge_window(sim: np.ndarray, test: Poses, prior: Poses, n_mapping: int, par
     `route_to_gt`, or as a function giving it from the ground-truth members (a re-check that measures
     routes from the world); they are needed only for revisits.
 
-    Novel: every test keyframe lies farther than the halo (straight line) from every mapping
+    Novel: every test keyframe lies farther than the halo (straight line, 3D) from every mapping
     keyframe — the intermediate stretch is the robot's own path and does not count. Revisit: not
     novel, the last keyframe has ground truth, and one of its members scores ≥ T2. Anything else
     is neither (partly overlapping, or an unrecognisable revisit).

@@ -23,7 +23,7 @@ from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, band_fill, stratu
 from topobench_sim.ambiguity.drift import TOLERANCE, fragile_thresholds
 from topobench_sim.ambiguity.mining import Candidate, Track, WindowPlan, measure_windows
 from topobench_sim.ambiguity.roles import environment_roles, role_counts, uses_environment_roles
-from topobench_sim.ambiguity.window import Poses
+from topobench_sim.ambiguity.window import frame_poses, pairwise_distance
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.extras import require
@@ -44,8 +44,9 @@ OUT_OF_BAND = "out of band"
 
 @dataclass(frozen=True)
 class Chosen:
-    """A candidate window with its environment, the positions of its test keyframes, and its role:
-    fixed by the environment (environment roles) or None until selection claims it (block roles)."""
+    """A candidate window with its environment, the positions of its test keyframes (x, y, z: the
+    halo is 3D), and its role: fixed by the environment (environment roles) or None until selection
+    claims it (block roles)."""
 
     env: str
     role: str | None
@@ -104,9 +105,7 @@ def in_band(c: Candidate, bands: dict[str, tuple[float, float]]) -> bool:
 
 def _track(name: str, folder: Path, desc: np.ndarray) -> Track:
     frames = read_frames(folder / "frames.csv")
-    xy = np.array([[f.x, f.y] for f in frames])
-    return Track(name, np.arange(len(frames)), Poses(xy, np.array([f.yaw for f in frames])),
-                 np.array([f.s for f in frames]), desc)
+    return Track(name, np.arange(len(frames)), frame_poses(frames), np.array([f.s for f in frames]), desc)
 
 
 def selection_order(found: list[Chosen], seed: int) -> list[int]:
@@ -118,7 +117,8 @@ def selection_order(found: list[Chosen], seed: int) -> list[int]:
 
 
 def _near(ch: Chosen, others: list[np.ndarray], halo: float) -> bool:
-    return any(float(np.min(np.linalg.norm(ch.xy[:, None, :] - o[None, :, :], axis=2))) <= halo for o in others)
+    """Whether a candidate's test keyframes come within the halo (straight line, 3D) of any of `others`."""
+    return any(float(np.min(pairwise_distance(ch.xy, o))) <= halo for o in others)
 
 
 def _select(pool: Pool, found: list[Chosen], recipe: GeneratorRecipe, want: dict[tuple[str, str], int]) -> None:
@@ -243,7 +243,8 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
                 pool.windows[OUT_OF_BAND] += 1
             else:
                 pool.windows[c.type] += 1  # only these can be kept: memory stays with what is eligible
-                found.append(Chosen(p.env, env_roles[p.env] if env_roles else None, c, test.poses.xy[list(c.test_keys)]))
+                found.append(Chosen(p.env, env_roles[p.env] if env_roles else None, c,
+                                    test.poses.points[list(c.test_keys)]))
     return found
 
 

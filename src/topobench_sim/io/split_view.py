@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from topobench_sim.ambiguity.window import Poses
+from topobench_sim.ambiguity.window import Poses, frame_poses
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.io.split import read_split
 from topobench_sim.io.traversal import read_frames
@@ -127,12 +127,10 @@ def case_traversals(split: Split) -> list[str]:
 
 
 def traversal_poses(split_dir: Path, names: list[str]) -> dict[str, Poses]:
-    """Planar poses of every frame of the named traversals of a split."""
-    out = {}
-    for n in names:
-        fr = read_frames(Path(split_dir) / "traversals" / n / "frames.csv", check_images=False)
-        out[n] = Poses(np.array([[f.x, f.y] for f in fr]).reshape(-1, 2), np.array([f.yaw for f in fr]))
-    return out
+    """Poses (x, y, z, yaw) of every frame of the named traversals of a split: what only the
+    scorer and `verify` read, never a mapper."""
+    return {n: frame_poses(read_frames(Path(split_dir) / "traversals" / n / "frames.csv", check_images=False))
+            for n in names}
 
 
 # The image files behind each live ImageSource, by an opaque number: the source (and so the view a
