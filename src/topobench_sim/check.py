@@ -141,8 +141,9 @@ def library_differences(recipe: dict) -> list[str]:
 
 class SplitRoutes:
     """Route distances of a split's cases measured afresh, never read from cases.jsonl (DESIGN §3): on a
-    synthetic split, geodesics through each environment's floor plan, rebuilt from the shipped scene
-    recipes the split records (by sha256), the round's twin mode and the world's seed; on a mined or
+    synthetic split, geodesics through each environment's floor plan (through the core between the
+    storeys of a building), rebuilt from the scene recipes the split records — shipped, or the file
+    at the recorded path — by sha256, the round's twin mode and the world's seed; on a mined or
     real split, |Δs| along each traversal and the straight line between traversals. `note` says why
     a synthetic split's worlds could not be rebuilt (its routes are then only checked against the
     straight line)."""
@@ -180,9 +181,10 @@ class SplitRoutes:
             return None
         out = {}
         for text, sha in zip(rec["scenes"], shas):
-            path = packaged("scene").get(Path(text).stem)
-            if path is None or hashlib.sha256(path.read_bytes()).hexdigest() != sha:
-                self.note = f"scene {text} is not a shipped scene with the sha256 split.json records"
+            candidates = [p for p in (packaged("scene").get(Path(text).stem), Path(text)) if p is not None and p.is_file()]
+            path = next((p for p in candidates if hashlib.sha256(p.read_bytes()).hexdigest() == sha), None)
+            if path is None:
+                self.note = f"scene {text} is neither a shipped scene nor a file with the sha256 split.json records"
                 return None
             scene = load_recipe(path)
             for r, mode in modes.items():
@@ -193,12 +195,12 @@ class SplitRoutes:
 
     def _oracle(self, env: str):
         """The route oracle of one environment, the last two kept (cases come grouped by environment)."""
-        from topobench_sim.world import GeodesicOracle, build_world
+        from topobench_sim.world.storeys import build_building, building_oracle
 
         if env not in self._oracles:
             while len(self._oracles) >= 2:
                 self._oracles.pop(next(iter(self._oracles)))
-            self._oracles[env] = GeodesicOracle(build_world(self._worlds[env]).free)
+            self._oracles[env] = building_oracle(build_building(self._worlds[env]))
         return self._oracles[env]
 
     def unknown_environment(self, case: Case) -> str | None:

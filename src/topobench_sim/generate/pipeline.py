@@ -35,7 +35,10 @@ from topobench_sim.io.manifest import manifest
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams
-from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+from topobench_sim.routes.storeys import storey_tour
+from topobench_sim.world import GeodesicOracle, load_recipe
+from topobench_sim.world.storey_geodesic import route_oracle
+from topobench_sim.world.storeys import build_building, storey_grid
 
 log = logging.getLogger(__name__)
 TRAIN_SEED_OFFSET = 10007
@@ -178,39 +181,52 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
 
 @dataclass(frozen=True)
 class _Plan:
-    """One environment of a round: its traversals, the world's free grid and its scene."""
+    """One environment of a round: its traversals, what its route oracle is made from (the world's
+    walkable grid, or a building's StoreyGrid) and its scene."""
 
     env: str
     scene: str
     map_name: str
     test_name: str
-    free: np.ndarray
+    grid: object
+
+
+def _world_tours(wrecipe):
+    """A world's toured regions, its unmapped ones, what its route oracle is made from, and the tour
+    rule: nearest region next on one storey; storey by storey, riding the lift, in a building."""
+    building = build_building(wrecipe)
+    if not building.multi:
+        world = building.storeys[0]
+        oracle = GeodesicOracle(world.free)
+        return ([x.id for x in world.plan.regions], set(world.unmapped_regions()), world.free,
+                lambda regions, start: tour(world, oracle, regions, start))
+    regions = building.region_ids(toured=True)
+    return (regions, set(building.unmapped_regions()) & set(regions), storey_grid(building),
+            lambda todo, start: storey_tour(building, todo, start))
 
 
 def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
     """The worlds of round r: for each, a mapping tour of the mapped part and a test tour of 60% of the
-    mapped regions and every unmapped one, under the round's test condition."""
+    mapped regions and every unmapped one, under the round's test condition (in a building whose
+    unmapped wing is another storey, the test tour rides the lift to it)."""
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
     for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
         env, wrecipe = environment(scene, r, k, mode)
         wseed = wrecipe.seed
-        world = build_world(wrecipe)
-        oracle = GeodesicOracle(world.free)
-        regions = [x.id for x in world.plan.regions]
-        wing = set(world.unmapped_regions())
+        regions, wing, grid, tour_of = _world_tours(wrecipe)
         mapped = [x for x in regions if x not in wing]
         srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
         visit = sorted(sample | wing, key=regions.index)
         cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
         mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
-        units.append(RenderUnit(path, wseed, mode, tour(world, oracle, mapped, mapped[0]), recipe.map_condition,
+        units.append(RenderUnit(path, wseed, mode, tour_of(mapped, mapped[0]), recipe.map_condition,
                                 recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
         start = visit[int(srng.integers(len(visit)))]
-        units.append(RenderUnit(path, wseed, mode, tour(world, oracle, visit, start), cond, recipe.seed + 17 * r + 1,
+        units.append(RenderUnit(path, wseed, mode, tour_of(visit, start), cond, recipe.seed + 17 * r + 1,
                                 recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname)))
-        plans.append(_Plan(env, scene.name, mname, tname, world.free))  # the oracle is rebuilt from it
+        plans.append(_Plan(env, scene.name, mname, tname, grid))  # the oracle is rebuilt from it
         lightings.append(cond.lighting)
     return plans, units, lightings
 
@@ -232,7 +248,7 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
         mdir, tdir = out / "traversals" / p.map_name, out / "traversals" / p.test_name
         mapt = _track(p.map_name, mdir, embed_traversal(model, mdir, progress=progress))
         test = _track(p.test_name, tdir, embed_traversal(model, tdir, progress=progress))
-        route = GeodesicOracle(p.free).distances(np.concatenate([mapt.poses.xy, test.poses.xy]))
+        route = route_oracle(p.grid).distances(np.concatenate([mapt.poses.points, test.poses.points]))
         for c in measure_windows(mapt, test, route, recipe.measure, window_plan):
             pool.kinds[c.verdict.kind] += 1
             near = fragile_thresholds(c.verdict, recipe.measure, recipe.bands)
@@ -252,11 +268,9 @@ def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Execu
     """A tour of every region of a training world per scene (the scene with another seed), never evaluated."""
     units = []
     for path, scene in scenes:
-        world = build_world(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
-        regions = [r.id for r in world.plan.regions]
-        units.append(RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is",
-                                tour(world, GeodesicOracle(world.free), regions, regions[0]), recipe.map_condition,
-                                recipe.seed, recipe.seed, recipe.spacing * 1.5,
+        regions, _, _, tour_of = _world_tours(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
+        units.append(RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is", tour_of(regions, regions[0]),
+                                recipe.map_condition, recipe.seed, recipe.seed, recipe.spacing * 1.5,
                                 str(out / "training" / "traversals" / f"{scene.name}-train")))
     run_units(units, executor, progress, "render training")
     return [Path(u.out) for u in units]

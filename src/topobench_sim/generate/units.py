@@ -30,10 +30,12 @@ class RenderUnit:
 
 
 def variant_recipe(scene: SceneRecipe, world_seed: int, fidelity_mode: str) -> SceneRecipe:
-    """A world variant: another seed, and twins as they are, all exact ('raise') or half as faithful ('lower')."""
+    """A world variant: another seed, and twins (and the storeys above the ground floor, copies of it)
+    as they are, all exact ('raise') or half as faithful ('lower')."""
     def fid(f: float) -> float:
         return 1.0 if fidelity_mode == "raise" else max(0.0, f - 0.5) if fidelity_mode == "lower" else f
-    return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins))
+    return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins),
+                   storey_fidelity=tuple(fid(f) for f in scene.storey_fidelity))
 
 
 WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
@@ -47,7 +49,8 @@ def environment(scene: SceneRecipe, r: int, k: int, fidelity_mode: str) -> tuple
 
 
 def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple[str, ...]:
-    """Visit every region in `regions` once, always going to the nearest unvisited one next."""
+    """Visit every region in `regions` once, always going to the nearest unvisited one next (one
+    storey; a building's tours are routes/storeys.py `storey_tour`)."""
     centres = np.array([world.plan.region(r).center for r in regions])
     dist = oracle.distances(centres)
     order = [regions.index(start)]
@@ -70,10 +73,21 @@ def run_unit(unit: RenderUnit) -> str:
     out = Path(unit.out)
     if (out / "frames.csv").is_file():
         return str(out)
-    world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
-    route = plan_route(world, GeodesicOracle(world.free), RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed))
+    recipe = variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode)
+    spec = RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed)
     sensor_seed = zlib.crc32(f"{unit.world_seed}/{unit.route_seed}/{unit.condition_seed}".encode())
-    write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out, seed=sensor_seed)
+    condition = unit.condition.condition(unit.condition_seed)
+    if recipe.storeys > 1:  # through the building's floors, riding its lift
+        from topobench_sim.render.storeys import write_storey_traversal
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        write_storey_traversal(building, plan_storey_route(building, spec), condition, out, seed=sensor_seed)
+        return str(out)
+    world = build_world(recipe)
+    route = plan_route(world, GeodesicOracle(world.free), spec)
+    write_rendered_traversal(world, route, condition, out, seed=sensor_seed)
     return str(out)
 
 

@@ -58,9 +58,19 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
     frames = tuple(Frame(index=i, t=round(float(route.s[i]) / SPEED, 6), image=f"images/{i:06d}.png",
                          x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=cam.height_m,
                          yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(images)))
+    return write_frames(out, [world], frames, images, camera, condition, backend, name, force)
+
+
+def write_frames(out: Path, worlds: list[World], frames: tuple[Frame, ...], images: list[np.ndarray], camera: dict,
+                 condition: Condition, backend: str, name: str | None, force: bool) -> Path:
+    """Write rendered frames of the given worlds (one, or a building's storeys) as a traversal folder,
+    atomically: images/, frames.csv, meta.json with the worlds' credits."""
     from topobench_sim.world.attribution import credits_json, world_credits
 
-    credits = tuple(credits_json(world_credits(world)))
+    world = worlds[0]
+    cam = camera_model(world.recipe.camera)
+    credits = sorted({c for w in worlds for c in world_credits(w)}, key=lambda c: (c.library, c.kind, c.id))
+    credits = tuple(credits_json(credits))
     licence = "CC0-1.0" if not credits else \
         "CC-BY-3.0: renders of Sweet Home 3D models and textures (see attribution)"
     meta = TraversalMeta(env=world.recipe.name, condition=condition.name, intrinsics=cam.intrinsics,

@@ -6,6 +6,7 @@ lights, skirting, and the outdoors (ground and sky) seen through the windows."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -20,7 +21,9 @@ from topobench_sim.world.pieces import Piece
 from topobench_sim.world.programmes import PROGRAMMES, STRIP_KINDS
 from topobench_sim.world.recipe import SceneRecipe, TwinSpec
 from topobench_sim.world.record import World
-from topobench_sim.world.structure import beyond, check_unmapped, keep_connected, slabs, twin_transform, wall_sides, walls
+from topobench_sim.world.core import (CORE_ID, DOOR_H, FIXED_KINDS, LIFT_ID, NOT_TOURED, SOLID_KINDS, car_plan,
+                                      core_fixtures, with_core)
+from topobench_sim.world.structure import beyond, check_unmapped, keep_connected, slabs, suite_transforms, wall_sides, walls
 
 LIGHT_SPACING = 2.6  # metres between ceiling lights
 OUTDOOR = ("sky", "ground")
@@ -111,7 +114,7 @@ def _rooms(plan: FloorPlan, finish: Finish, assets) -> list[Room]:
         if r.kind == "cubicle":  # partitions on every side but the aisle's
             sides = "".join(s for s in "NSEW" if s != r.door_side)
         room = Room(r, sides, door_spans(plan, r))
-        room.windows = _windows(room, _outer_sides(plan, i), finish, assets)
+        room.windows = [] if r.kind in NOT_TOURED else _windows(room, _outer_sides(plan, i), finish, assets)
         strip = {"corridor": 0.5, "aisle": 0.5, "hallway": 0.45}.get(r.kind, 0.0)
         room.taken = clear_zones(r, room.doors, strip)
         rooms.append(room)
@@ -128,6 +131,8 @@ def _doors(plan: FloorPlan, rooms: list[Room], rmats, finish: Finish, assets) ->
     out = []
     for room in rooms:
         r = room.region
+        if r.kind == "lift":  # the car's doors are the core's (core_fixtures)
+            continue
         for side, lo, hi in room.doors:
             if side != r.door_side:
                 continue
@@ -174,6 +179,8 @@ def _lights(plan: FloorPlan, finish: Finish, assets, office: bool) -> tuple[list
     m = assets.model(key)
     elements, sources = [], []
     for r in plan.regions:
+        if r.kind in SOLID_KINDS:
+            continue
         nx = max(1, int(round(r.width / LIGHT_SPACING)))
         ny = max(1, int(round(r.depth / LIGHT_SPACING)))
         if not office:
@@ -193,36 +200,53 @@ def _lights(plan: FloorPlan, finish: Finish, assets, office: bool) -> tuple[list
 
 def _twin(twin: TwinSpec, i: int, plan: FloorPlan, elements: dict[str, list[Element]], rmats, finish: Finish,
           recipe: SceneRecipe, assets) -> None:
-    """Copy a room into its twin: the same asset ids, materials and placements; with fidelity < 1
-    that share of items (and of floor and walls) swapped for others of the same role."""
-    src, dst = plan.region(twin.source), plan.region(twin.target)
-    move = twin_transform(src, dst, recipe.name, i)
-    turned = src.door_side != dst.door_side  # the twin is the source turned half a turn
+    """Copy a room (or a suite of regions) into its twin: the same asset ids, materials and
+    placements; with fidelity < 1 that share of items (and of floors and walls) swapped for others
+    of the same role."""
+    moves, turned = suite_transforms(plan, twin, i, recipe.name)
+    copy_suite(moves, turned, twin.fidelity, np.random.default_rng([recipe.seed, 1000 + i]), (elements, rmats),
+               (elements, rmats), finish, assets)
+
+
+def copy_suite(moves, turned: bool, fidelity: float, rng: np.random.Generator, source: tuple[dict, dict],
+               target: tuple[dict, dict], finish: Finish, assets) -> None:
+    """Carry each source region's elements and materials (`source`: by region) into its target region
+    (`target`, possibly the same dicts) by its move; then change round((1 − f)·n) of the suite's n
+    units — every region's floor, its walls, every item — drawn in a random order over the whole
+    suite: another floor of the schedule, an accent paint on the walls, an item swapped for another
+    model of its role (a picture for another photo) where one fits. A unit that cannot change passes
+    its turn to the next. The core's fittings (FIXED_KINDS) are the same everywhere."""
+    (src_el, src_m), (dst_el, dst_m) = source, target
     flip = {"N": "S", "S": "N", "E": "W", "W": "E"}
-    rmats[dst.id] = {(f"wall-{flip[k[-1]]}" if turned and k.startswith("wall-") else k): v
-                     for k, v in rmats[src.id].items()}
-    copies = [_moved(e, move, e.id.replace(src.id, dst.id, 1), dst.id) for e in elements[src.id]]
-    rng = np.random.default_rng([recipe.seed, 1000 + i])
-    n_units = 2 + len(copies)  # the floor, the walls, then every item
-    k = int(round((1.0 - twin.fidelity) * n_units))
+    suite = []
+    for src, dst, move in moves:
+        dst_m[dst.id] = {(f"wall-{flip[k[-1]]}" if turned and k.startswith("wall-") else k): v
+                         for k, v in src_m[src.id].items()}
+        carried = [_moved(e, move, e.id.replace(src.id, dst.id, 1), dst.id) for e in src_el[src.id]]
+        suite.append((dst.id, [e for e in carried if e.kind not in FIXED_KINDS],
+                      [e for e in carried if e.kind in FIXED_KINDS]))
+    units = [(p, u) for p, (_, copies, _) in enumerate(suite) for u in range(2 + len(copies))]
+    k = int(round((1.0 - fidelity) * len(units)))
     done = 0
-    for idx in rng.permutation(n_units).tolist():  # units in a random order until k have changed
+    for idx in rng.permutation(len(units)).tolist():  # units in a random order until k have changed
         if done == k:
             break
-        if idx == 0:
-            rmats[dst.id]["floor"] = next(f for f in ("floor-carpet", "floor-wood", "floor-tiles")
-                                          if f != rmats[dst.id]["floor"])
-        elif idx == 1:
+        p, u = units[idx]
+        rid, copies = suite[p][0], suite[p][1]
+        if u == 0:
+            dst_m[rid]["floor"] = next(f for f in ("floor-carpet", "floor-wood", "floor-tiles") if f != dst_m[rid]["floor"])
+        elif u == 1:
             if not finish.accents:
                 continue
-            rmats[dst.id]["wall"] = finish.accents[int(rng.integers(len(finish.accents)))]
+            dst_m[rid]["wall"] = finish.accents[int(rng.integers(len(finish.accents)))]
         else:
-            swapped = _swapped(copies[idx - 2], rng, assets, finish)
+            swapped = _swapped(copies[u - 2], rng, assets, finish)
             if swapped is None:
                 continue  # nothing else fits where it stands: another unit changes instead
-            copies[idx - 2] = swapped
+            copies[u - 2] = swapped
         done += 1
-    elements[dst.id] = copies
+    for rid, copies, fixed in suite:
+        dst_el[rid] = copies + fixed
 
 
 def _unblock_windows(room: Room, elements: list[Element]) -> None:
@@ -284,8 +308,32 @@ def _role_of(key: str) -> str:
     return next((role for role, keys in ROLES.items() if key in keys), "")
 
 
-def build_catalog_world(recipe: SceneRecipe) -> World:  # long: the build's steps in order, each one call
+@dataclass
+class Draft:
+    """A catalog building before its storeys are finished: the plan (with its core), the schedule,
+    the rooms (walls, doors, windows) and, on the ground storey, each region's materials and
+    elements (twins applied)."""
+
+    recipe: SceneRecipe
+    assets: object
+    plan: FloorPlan
+    finish: Finish
+    office: bool
+    rooms: list[Room]
+    rmats: dict[str, dict[str, str]]
+    elements: dict[str, list[Element]]
+
+
+def build_catalog_world(recipe: SceneRecipe) -> World:
     """Build a world furnished from the installed asset libraries."""
+    draft = catalog_draft(recipe)
+    if recipe.storeys == 1:
+        check_unmapped(draft.plan, recipe)
+    return catalog_world(draft, draft.elements, draft.rmats)
+
+
+def catalog_draft(recipe: SceneRecipe) -> Draft:
+    """The schedule, every room's programme, the core's fittings and the twins."""
     from topobench_sim.assets import load_assets
     from topobench_sim.extras import require
 
@@ -293,6 +341,8 @@ def build_catalog_world(recipe: SceneRecipe) -> World:  # long: the build's step
     assets = load_assets()
     rng = np.random.default_rng(recipe.seed)
     plan = LAYOUT_GENERATORS[recipe.layout](recipe.size, recipe.rooms, rng)
+    if recipe.storeys > 1:
+        plan = with_core(plan, recipe.core, recipe.name)
     office = recipe.layout != "apartment"
     finish = choose_finish(assets, recipe.palette, office, recipe.seed)
     rmats = _region_materials(plan, finish, lambda i, k: np.random.default_rng([recipe.seed, i, k]))
@@ -303,20 +353,71 @@ def build_catalog_world(recipe: SceneRecipe) -> World:  # long: the build's step
         if room.region.kind == "cubicle":
             inner = "".join(s for s in "NSEW" if s != room.region.door_side and s not in wall_sides(plan, i))
             room.elements.append(partitions(room.region, inner, "partition"))
-        PROGRAMMES.get(room.region.kind, PROGRAMMES["office"])(f)
+        if room.region.kind not in NOT_TOURED:  # the lift car and the stair hold no programme
+            PROGRAMMES.get(room.region.kind, PROGRAMMES["office"])(f)
         elements[room.region.id] = room.elements
+    if recipe.storeys > 1:
+        _core_fittings(plan, rmats, elements, finish, assets, rooms)
     for i, twin in enumerate(recipe.twins):
-        _check_twin(twin, i, plan, recipe)
+        for src, dst in twin.pairs:
+            _check_twin(src, dst, i, plan, recipe)
         _twin(twin, i, plan, elements, rmats, finish, recipe, assets)
-        _unblock_windows(next(r for r in rooms if r.region.id == twin.target), elements[twin.target])
-    check_unmapped(plan, recipe)
+        for _, target in twin.pairs:
+            _unblock_windows(next(r for r in rooms if r.region.id == target), elements[target])
+    return Draft(recipe, assets, plan, finish, office, rooms, rmats, elements)
+
+
+LIFT_STEEL, LIFT_PANEL, LIFT_FLOOR, LIFT_DOORS = "lift-steel", "lift-panel", "lift-floor", "lift-doors"
+LIFT_COLOURS = {LIFT_STEEL: (0.72, 0.73, 0.74), LIFT_PANEL: (0.30, 0.31, 0.33), LIFT_FLOOR: (0.26, 0.26, 0.27),
+                LIFT_DOORS: (0.58, 0.60, 0.62)}
+
+
+def _core_fittings(plan: FloorPlan, rmats, elements: dict[str, list[Element]], finish: Finish, assets,
+                   rooms: list[Room]) -> None:
+    """The car in brushed steel with a dark floor, its handrail and buttons, the landing's steel door
+    frame, the stair's fire door in the building's door colour with an exit sign above it."""
+    finish.surfaces.update({k: ColourMaterial(v) for k, v in LIFT_COLOURS.items()})
+    rmats[LIFT_ID] = {**{k: v for k, v in rmats[LIFT_ID].items() if not k.startswith("wall-")},
+                      "wall": LIFT_STEEL, "ceiling": LIFT_STEEL, "floor": LIFT_FLOOR}
+    for e in core_fixtures(plan, _lift_materials(finish)):
+        elements[e.region].append(e)
+    lobby = next(r for r in rooms if r.region.id == CORE_ID)
+    door = next(e for e in elements[CORE_ID] if e.kind == "fire-door").boxes[0]
+    side = next(s for s in "NSEW" if _against(lobby.region, s, door))
+    along = {"S": door.center[0] - lobby.region.x0, "N": lobby.region.x1 - door.center[0],
+             "W": lobby.region.y1 - door.center[1], "E": door.center[1] - lobby.region.y0}[side]
+    furnisher = Furnisher(lobby, assets, finish, np.random.default_rng(0), 1.0)
+    sign = furnisher.at_wall(finish.model("exit-sign"), side, along, z=DOOR_H + 0.1, check=False)
+    if sign is not None:
+        elements[CORE_ID].append(Element(f"{CORE_ID}/exit-sign", CORE_ID, "fire-door", (), False, (sign,)))
+
+
+def _against(r, side: str, box: Box) -> bool:
+    """Whether a box stands against a region's side."""
+    x, y = box.center[:2]
+    return {"S": abs(y - r.y0) < 0.2, "N": abs(y - r.y1) < 0.2, "W": abs(x - r.x0) < 0.2, "E": abs(x - r.x1) < 0.2}[side]
+
+
+def _lift_materials(finish: Finish) -> dict[str, str]:
+    """What the lift's fittings are drawn in (core_fixtures)."""
+    return {"steel": LIFT_STEEL, "panel": LIFT_PANEL, "doors": LIFT_DOORS, "door": finish.door_colours[0]}
+
+
+def catalog_world(draft: Draft, elements: dict[str, list[Element]], rmats, plan: FloorPlan | None = None,
+                  outdoors: bool = True) -> World:  # long: the build's steps in order, each one call
+    """One storey of a drafted building (or, with `plan`, the part of it that plan holds): walls cut
+    for windows, floors and ceilings, doors, windows, lights, the walkable grid, the materials used."""
+    plan = plan or draft.plan
+    assets, finish, recipe = draft.assets, draft.finish, draft.recipe
+    held = {r.id for r in plan.regions}
+    rooms = [r for r in draft.rooms if r.region.id in held]
     openings = [o for room in rooms for o in room.windows]
     materials = dict(finish.surfaces)
     tile = _tile_of(materials)
     wall_boxes = walls(plan, rmats, openings, "skirting", tile)
-    structure = wall_boxes + slabs(plan, rmats, tile) + _outdoors(plan)
+    structure = wall_boxes + slabs(plan, rmats, tile) + (_outdoors(plan) if outdoors else [])
     fixtures = _doors(plan, rooms, rmats, finish, assets) + _window_pieces(rooms, finish, assets)
-    lights, sources = _lights(plan, finish, assets, office)
+    lights, sources = _lights(plan, finish, assets, draft.office)
     furniture = [e for r in plan.regions for e in elements[r.id]]
     occupancy = lambda els, shape: pieces_occupancy(assets, [p for e in els for p in e.pieces], shape)  # noqa: E731
     furniture, free = keep_connected(plan, furniture + fixtures, wall_boxes, occupancy)
@@ -335,17 +436,33 @@ def build_catalog_world(recipe: SceneRecipe) -> World:  # long: the build's step
             used.add(name)
     libs = tuple(sorted(assets.digests().items()))
     return World(recipe, plan, {k: materials[k] for k in sorted(used)}, rmats, tuple(structure), flat, tuple(sources),
-                 free, libs, OUTDOOR)
+                 free, libs, OUTDOOR if outdoors else ())
 
 
-def _check_twin(twin: TwinSpec, i: int, plan: FloorPlan, recipe: SceneRecipe) -> None:
+def catalog_storeys(recipe: SceneRecipe) -> tuple[list[World], World]:
+    """Every storey of a catalog building — the ground storey, then each above it copied from it as
+    one twin suite of all its regions but the lift car, at the storey's fidelity (another carpet, an
+    accent wall, other models of the same roles, other pictures) — and the lift car with its doors
+    shut."""
+    draft = catalog_draft(recipe)
+    out = [catalog_world(draft, draft.elements, draft.rmats)]
+    moves = [(r, r, lambda b: b) for r in draft.plan.regions if r.id != LIFT_ID]
+    for k in range(1, recipe.storeys):
+        elements, rmats = dict(draft.elements), {rid: dict(m) for rid, m in draft.rmats.items()}
+        copy_suite(moves, False, recipe.fidelity_of_storey(k), np.random.default_rng([recipe.seed, 2000 + k]),
+                   (draft.elements, draft.rmats), (elements, rmats), draft.finish, draft.assets)
+        out.append(catalog_world(draft, elements, rmats))
+    closed = {LIFT_ID: core_fixtures(draft.plan, _lift_materials(draft.finish), closed=True)}
+    return out, catalog_world(draft, closed, {LIFT_ID: draft.rmats[LIFT_ID]}, car_plan(draft.plan), outdoors=False)
+
+
+def _check_twin(source: str, target: str, i: int, plan: FloorPlan, recipe: SceneRecipe) -> None:
     from topobench_sim.errors import InputError
 
     ids = {r.id for r in plan.regions}
-    for key in ("source", "target"):
-        if getattr(twin, key) not in ids:
-            raise InputError(recipe.name, f"twins[{i}].{key}: no region {getattr(twin, key)!r}",
-                             f"regions are {', '.join(sorted(ids))}")
+    for key, name in (("source", source), ("target", target)):
+        if name not in ids:
+            raise InputError(recipe.name, f"twins[{i}].{key}: no region {name!r}", f"regions are {', '.join(sorted(ids))}")
 
 
 def _tile_of(materials: dict):

@@ -12,11 +12,13 @@ import numpy as np
 from scipy.ndimage import binary_erosion
 
 from topobench_sim.errors import InputError
+from topobench_sim.world.core import SOLID_KINDS
 from topobench_sim.world.furniture import Element
 from topobench_sim.world.geometry import Box
 from topobench_sim.world.layouts import RES, WALL_HEIGHT, FloorPlan, Region
 from topobench_sim.world.record import ROBOT_RADIUS
 from topobench_sim.world.recipe import SceneRecipe
+from topobench_sim.world.twins import suite_transforms, twin_transform  # noqa: F401  (where the builds find them)
 
 WALL_T = 0.05
 
@@ -40,19 +42,6 @@ def wall_sides(plan: FloorPlan, index: int) -> str:
         if (cells < 0).all() or len(neighbours) == len(cells):
             out += side
     return out
-
-
-def twin_transform(src: Region, dst: Region, recipe_name: str, i: int):
-    if abs(src.width - dst.width) > 0.05 or abs(src.depth - dst.depth) > 0.05:
-        raise InputError(recipe_name, f"twins[{i}]: {src.id} is {src.width:.2f}×{src.depth:.2f} m but {dst.id} is "
-                         f"{dst.width:.2f}×{dst.depth:.2f} m", "twin regions must have the same size")
-    (sx, sy), (tx, ty) = src.center, dst.center
-    if src.door_side == dst.door_side:
-        return lambda b: b.moved(tx - sx, ty - sy)
-    if {src.door_side, dst.door_side} in ({"N", "S"}, {"E", "W"}):
-        return lambda b: b.moved(tx - sx, ty - sy, math.pi, pivot=(sx, sy))
-    raise InputError(recipe_name, f"twins[{i}]: doors of {src.id} and {dst.id} are on unrelated walls",
-                     "pick regions whose doors face the same or opposite ways")
 
 
 def check_unmapped(plan: FloorPlan, recipe: SceneRecipe) -> None:
@@ -167,6 +156,9 @@ def free_grid(plan: FloorPlan, elements: list[Element], walls: list[Box], pieces
     footprint, catalog models by `pieces`, which marks their cells), eroded by the robot's radius."""
     lab = plan.labels()
     occupied = lab < 0
+    solid = [i for i, r in enumerate(plan.regions) if r.kind in SOLID_KINDS]  # a core's stair: no route enters
+    if solid:
+        occupied |= np.isin(lab, solid)
     ny, nx = lab.shape
     for b in walls + [b for e in elements for b in e.boxes if b.center[2] - b.size[2] / 2 < 1.0]:
         poly = b.footprint()
@@ -187,11 +179,12 @@ def _area(e: Element) -> float:
 
 def keep_connected(plan: FloorPlan, elements: list[Element], walls: list[Box],
                    pieces: Occupancy | None = None) -> tuple[list[Element], np.ndarray]:
-    """A safety net: while some region cannot be reached, leave out the largest movable object.
+    """A safety net: while some region (but a solid one, a core's stair) cannot be reached, leave out
+    the largest movable object.
     Returns the elements kept and their walkable grid."""
     from topobench_sim.world.geodesic import GeodesicOracle
 
-    centres = np.array([r.center for r in plan.regions])
+    centres = np.array([r.center for r in plan.regions if r.kind not in SOLID_KINDS])
     elements = list(elements)
     while True:
         free = free_grid(plan, elements, walls, pieces)

@@ -1,0 +1,181 @@
+"""Routes that change floor through a building's lift (world/storeys.py, world/core.py).
+
+Waypoints are building-wide region ids (`s<k>/<region>`, or `s<k>/x,y`). Between waypoints on one
+storey a route is plan_route's; where the next waypoint is on another storey the robot walks into
+the lift car (to the car's centre), the doors close, the car rides, the robot turns round in place
+to face the doors, the doors open, and it walks out on the other floor. Across the ride the robot
+does not move in the plane (its yaw turns; the odometry of those steps is a turn in place), its
+travelled distance `s` does not grow (s is the robot's own travel), time does, and the floor under
+it rises or falls at the lift's speed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from topobench_sim.errors import InputError
+from topobench_sim.routes.plan import Route, RouteSpec, plan_route
+from topobench_sim.world.core import DOOR_TIME, LIFT_ID, LIFT_SPEED, storey_id
+from topobench_sim.world.geodesic import GeodesicOracle
+
+SPEED = 0.6  # m/s walking, as render/traversal.py's timestamps
+RIDE_FRAME_S = 2.0  # s between keyframes while the robot stands in the car (its camera keeps running)
+LEG_SEED = 7919  # keeps each floor's heading jitter its own
+
+
+@dataclass(frozen=True)
+class StoreyRoute:
+    """A route through a building: the planar keyframes (`route`, with building-wide region ids),
+    per keyframe the storey whose floor the robot is on (during a ride, the nearest), the height of
+    the floor under it, its time, and whether it is inside the car with the doors shut."""
+
+    route: Route
+    storey: np.ndarray
+    floor_z: np.ndarray
+    t: np.ndarray
+    riding: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.route.s)
+
+
+def _legs(building, waypoints: tuple[str, ...]) -> list[tuple[int, list[str]]]:
+    """Consecutive waypoints grouped by storey: (storey, waypoints within it)."""
+    legs: list[tuple[int, list[str]]] = []
+    for token in waypoints:
+        k, local = building.locate(token)
+        if legs and legs[-1][0] == k:
+            legs[-1][1].append(local)
+        else:
+            legs.append((k, [local]))
+    return legs
+
+
+def _to_the_end(r: Route, end: np.ndarray, spacing: float) -> Route:
+    """The route with a last keyframe exactly at `end` (resampling stops short of it by < spacing):
+    the robot stands in the middle of the car. A keyframe nearer than half the spacing moves there."""
+    gap = float(np.hypot(*(end - r.xy[-1])))
+    if gap < 1e-6:
+        return r
+    if gap < spacing / 2 and len(r.s) > 1:
+        return Route(np.vstack([r.xy[:-1], end]), r.yaw, r.s, r.regions)
+    return Route(np.vstack([r.xy, end]), np.r_[r.yaw, r.yaw[-1]], np.r_[r.s, r.s[-1] + gap], r.regions + (r.regions[-1],))
+
+
+def _from_the_start(r: Route, start: np.ndarray, spacing: float) -> Route:
+    """The route with a first keyframe exactly at `start` (the path begins at the centre of the grid
+    cell nearest it): the robot walks out from where it stood in the car."""
+    gap = float(np.hypot(*(start - r.xy[0])))
+    if gap < 1e-6:
+        return r
+    if gap < spacing / 2 and len(r.s) > 1:
+        return Route(np.vstack([start, r.xy[1:]]), r.yaw, r.s, r.regions)
+    return Route(np.vstack([start, r.xy]), np.r_[r.yaw[0], r.yaw], np.r_[0.0, r.s + gap], (r.regions[0],) + r.regions)
+
+
+def _ride(yaw0: float, yaw1: float, z0: float, z1: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The keyframes in the shut car between walking in and walking out — times after the doors
+    start closing, yaw turning from yaw0 to yaw1 (the robot turns round in place to face the doors,
+    done by the last), floor height — and the stop's duration (doors closing, the travel at
+    LIFT_SPEED, doors opening). Keyframes fall while the car travels with its doors shut, every
+    RIDE_FRAME_S seconds, at least three."""
+    travel = abs(z1 - z0) / LIFT_SPEED
+    duration = 2 * DOOR_TIME + travel
+    n = max(3, int(round(travel / RIDE_FRAME_S)) + 1)
+    t = DOOR_TIME + travel * np.arange(1, n + 1) / (n + 1)
+    turn = math.atan2(math.sin(yaw1 - yaw0), math.cos(yaw1 - yaw0))
+    yaw = yaw0 + turn * np.arange(1, n + 1) / n
+    return t, np.arctan2(np.sin(yaw), np.cos(yaw)), z0 + (z1 - z0) * (t - DOOR_TIME) / travel, duration
+
+
+def plan_storey_route(building, spec: RouteSpec) -> StoreyRoute:
+    """Plan a route through a building's waypoints, riding the lift wherever the next one is on another
+    storey; keyframes every `spacing` metres of walking and every RIDE_FRAME_S seconds of a ride."""
+    legs = _legs(building, spec.waypoints)
+    lift = building.lift_xy()
+    here = f"{float(lift[0])!r},{float(lift[1])!r}"
+    parts, rides = [], []
+    for n, (k, tokens) in enumerate(legs):
+        wps = ([here] if n else []) + tokens + ([here] if n < len(legs) - 1 else [])
+        world = building.storeys[k]
+        leg = plan_route(world, GeodesicOracle(world.free),
+                         RouteSpec(tuple(wps), spec.spacing, spec.heading_jitter_deg, spec.seed + LEG_SEED * n))
+        if n < len(legs) - 1:
+            leg = _to_the_end(leg, lift, spec.spacing)
+        if n:
+            leg = _from_the_start(leg, lift, spec.spacing)
+        parts.append((k, leg))
+    xy, yaw, s, regions, storey, floor_z, t, riding = [], [], [], [], [], [], [], []
+    s0 = t0 = 0.0
+    for n, (k, leg) in enumerate(parts):
+        if n:  # the ride from the previous storey, in the car
+            pk, prev = parts[n - 1]
+            rt, ryaw, rz, duration = _ride(float(prev.yaw[-1]), float(leg.yaw[0]), building.base_z(pk), building.base_z(k))
+            near = [pk if abs(z - building.base_z(pk)) <= abs(z - building.base_z(k)) else k for z in rz]
+            xy.append(np.repeat(lift[None, :], len(rt), axis=0))
+            yaw.append(ryaw)
+            s.append(np.full(len(rt), s0))
+            regions += [storey_id(j, LIFT_ID) for j in near]
+            storey.append(np.array(near))
+            floor_z.append(rz)
+            t.append(t0 + rt)
+            riding.append(np.ones(len(rt), bool))
+            t0 += duration
+        xy.append(leg.xy)
+        yaw.append(leg.yaw)
+        s.append(s0 + leg.s)
+        regions += [storey_id(k, r) if r else "" for r in leg.regions]
+        storey.append(np.full(len(leg.s), k))
+        floor_z.append(np.full(len(leg.s), building.base_z(k)))
+        t.append(t0 + leg.s / SPEED)
+        riding.append(np.zeros(len(leg.s), bool))
+        s0, t0 = s0 + float(leg.s[-1]), t0 + float(leg.s[-1]) / SPEED
+    route = Route(np.concatenate(xy), np.concatenate(yaw), np.concatenate(s), tuple(regions))
+    return StoreyRoute(route, np.concatenate(storey), np.concatenate(floor_z), np.concatenate(t), np.concatenate(riding))
+
+
+def storey_tour(building, regions: list[str], start: str) -> tuple[str, ...]:
+    """Visit every region in `regions` (building-wide ids) once: storey by storey, the start's first,
+    then the others from the lowest; within a storey the nearest unvisited region next (by route
+    distance on its floor), from the start, or on a storey arrived at by lift from the region nearest
+    the lift — so a tour rides the lift once per storey it changes to."""
+    if start not in regions:
+        raise InputError(start, "the tour's start is not among its regions")
+    by_storey: dict[int, list[str]] = {}
+    for r in regions:
+        by_storey.setdefault(building.locate(r)[0], []).append(r)
+    first = building.locate(start)[0]
+    order = [first] + sorted(k for k in by_storey if k != first)
+    out: list[str] = []
+    for k in order:
+        todo = by_storey[k]
+        world = building.storeys[k]
+        local = [building.locate(r)[1] for r in todo]
+        here = start if k == first else min(todo, key=lambda r: _to_lift(building, r))
+        visited = _nearest_first(world, local, building.locate(here)[1])
+        out += [todo[local.index(v)] for v in visited]
+    return tuple(out)
+
+
+def _to_lift(building, region: str) -> tuple[float, str]:
+    """How far a region's centre is from the lift (where a tour arriving on its storey starts)."""
+    k, xy = building.centre(region)
+    return float(np.hypot(*(xy - building.lift_xy()))), region
+
+
+def _nearest_first(world, regions: list[str], start: str) -> list[str]:
+    """Regions of one storey in nearest-neighbour order from `start` (route distances on its floor)."""
+    centres = np.array([world.plan.region(r).center for r in regions])
+    dist = GeodesicOracle(world.free).distances(centres)
+    order = [regions.index(start)]
+    left = set(range(len(regions))) - set(order)
+    while left:
+        nxt = min(left, key=lambda j: (dist[order[-1], j], j))
+        if not math.isfinite(dist[order[-1], nxt]):
+            break
+        order.append(nxt)
+        left.remove(nxt)
+    return [regions[i] for i in order]
