@@ -70,3 +70,43 @@ def test_lower_fidelity_changes_more_of_the_room():
         changed.append((len(src) + 2) - (same + surfaces))
     assert changed[0] == 0
     assert changed == sorted(changed) and changed[-1] > changed[1]
+
+
+def _digest(world) -> str:
+    """Every number and name of a procedural world, hashed (floats by their bytes)."""
+    import hashlib
+
+    h = hashlib.sha256()
+
+    def boxes(bs):
+        for b in bs:
+            h.update(np.array([*b.center, *b.size, b.yaw, b.tile], np.float64).tobytes())
+            h.update(b.material.encode())
+
+    boxes(world.structure)
+    for e in world.elements:
+        h.update(f"{e.id}|{e.region}|{e.kind}|{e.movable}".encode())
+        boxes(e.boxes)
+    for name, spec in sorted(world.materials.items()):
+        h.update(f"{name}={spec.kind},{spec.seed},{spec.palette}".encode())
+    for rid, m in sorted(world.region_materials.items()):
+        h.update(f"{rid}:{sorted(m.items())}".encode())
+    h.update(np.array(world.lights, np.float64).tobytes())
+    h.update(np.packbits(world.free).tobytes())
+    return h.hexdigest()
+
+
+def test_a_one_storey_world_and_its_routes_are_what_they_were_before_storeys_and_suites():
+    # The digests of the shipped tiny world and of one route through it, computed on the commit before
+    # twin suites and storeys (b67f5de): one storey builds, and routes, exactly as it did. A deliberate
+    # change of how worlds are built updates them.
+    import hashlib
+
+    from topobench_sim.routes import RouteSpec, plan_route
+    from topobench_sim.world import GeodesicOracle, load_recipe
+
+    world = build_world(load_recipe("tiny-corridor"))
+    assert _digest(world) == "3fe751828b6e929c5e426b85807c22bd680bef8ab68657ffd3565847931bc1d7"
+    r = plan_route(world, GeodesicOracle(world.free), RouteSpec(("room-0", "corridor-2", "room-5"), 0.5, seed=3))
+    route = hashlib.sha256(np.concatenate([r.xy.ravel(), r.yaw, r.s]).tobytes()).hexdigest()
+    assert route == "44f8c66e5650975b4fe1c7ec6bab25a078b50f63b99efafc59d0f89a1d901f91"

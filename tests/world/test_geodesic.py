@@ -67,10 +67,21 @@ def test_a_wall_forces_the_way_round():
 
 @pytest.mark.parametrize("recipe", SCENES, ids=lambda p: p.stem)
 def test_every_region_of_every_shipped_world_is_reachable(recipe):
-    world = build_world(load_recipe(recipe))
-    oracle = GeodesicOracle(world.free)
-    centres = np.array([r.center for r in world.plan.regions])
-    assert np.isfinite(oracle.distances(centres)).all()
+    # On every storey of a building, from every other (through the lift): each region a tour visits,
+    # by the region's own free cells (a centre the oracle would snap elsewhere does not count).
+    from topobench_sim.world.storeys import build_building, building_oracle
+
+    building = build_building(load_recipe(recipe))
+    oracle = building_oracle(building)
+    regions = building.region_ids(toured=True)
+    cam = building.recipe.camera.height_m
+    points = np.array([[*building.centre(r)[1], building.base_z(building.centre(r)[0]) + cam] for r in regions])
+    assert np.isfinite(oracle.distances(points)).all()
+    lab = building.plan.labels()
+    for k, world in enumerate(building.storeys):
+        for i, r in enumerate(building.plan.regions):
+            if r.kind not in ("stair",):
+                assert (world.free & (lab == i)).any(), (k, r.id)
 
 
 @pytest.mark.parametrize("recipe", SCENES, ids=lambda p: p.stem)

@@ -87,11 +87,23 @@ def write_frames(out: Path, worlds: list[World], frames: tuple[Frame, ...], imag
 
 def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *, backend: str = "pyrender",
                      force: bool = False, progress: bool = True) -> Route:
-    """`topobench world render`: build the recipe's world, plan the route and write the traversal; returns the route."""
+    """`topobench world render`: build the recipe's world (a building, for several storeys), plan the
+    route and write the traversal; returns the route (its planar keyframes)."""
     from topobench_sim.routes.plan import plan_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
-    world = build_world(load_recipe(recipe_path))
+    recipe = load_recipe(recipe_path)
+    if recipe.storeys > 1:  # waypoints s<k>/<region>: through the building's floors, riding its lift
+        from topobench_sim.render.storeys import write_storey_traversal
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        sroute = plan_storey_route(building, spec)
+        write_storey_traversal(building, sroute, condition, out, backend=backend, seed=spec.seed, force=force,
+                               progress=progress)
+        return sroute.route
+    world = build_world(recipe)
     route = plan_route(world, GeodesicOracle(world.free), spec)
     write_rendered_traversal(world, route, condition, out, backend=backend, seed=spec.seed, force=force,
                              progress=progress)

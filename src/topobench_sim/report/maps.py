@@ -20,8 +20,8 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
     fig, ax = plt.subplots(figsize=(max(6.0, sx / 2.2), max(4.0, sy / 2.2)))
     ax.imshow(np.where(world.free, 1.0, 0.82), cmap="gray", vmin=0, vmax=1, origin="lower",
               extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
-    twins = {t.target: t for t in world.recipe.twins}
-    sources = {t.source for t in world.recipe.twins}
+    twins = {dst for t in world.recipe.twins for _, dst in t.pairs}
+    sources = {src for t in world.recipe.twins for src, _ in t.pairs}
     unmapped = set(world.unmapped_regions())
     for r in world.plan.regions:
         colour = "tab:red" if r.id in twins else "tab:blue" if r.id in sources else "none"
@@ -41,10 +41,11 @@ def world_map(world, path: Path, routes: Sequence[tuple[str, np.ndarray]] = ()) 
             if p.z < 1.0 and e.kind not in ("door", "window"):
                 ax.add_patch(Polygon(p.footprint(), closed=True, color="tab:brown", alpha=0.5, lw=0))
     for t in world.recipe.twins:
-        a, b = world.plan.region(t.source).center, world.plan.region(t.target).center
-        ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
-                                                        connectionstyle="arc3,rad=0.25"))
-        ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center")
+        for source, target in t.pairs:  # each region of a suite
+            a, b = world.plan.region(source).center, world.plan.region(target).center
+            ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
+                                                            connectionstyle="arc3,rad=0.25"))
+            ax.text(b[0], b[1] - 0.6, f"twin of {source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center")
     for i, (label, xy) in enumerate(routes):
         xy = np.asarray(xy)
         ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.4, color=f"C{(i + 2) % 10}", label=label)
@@ -83,7 +84,16 @@ def preview_map(recipe_path: Path, spec, out: Path, force: bool = False) -> Path
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
     refuse_overwrite(out, force)
-    world = build_world(load_recipe(recipe_path))
+    recipe = load_recipe(recipe_path)
+    if recipe.storeys > 1:  # every storey is built to the ground storey's plan: its map, the route on it
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        routes = [] if spec is None else [(",".join(spec.waypoints), plan_storey_route(building, spec).route.xy)]
+        world_map(building.storeys[0], out, routes)
+        return Path(out)
+    world = build_world(recipe)
     routes = []
     if spec is not None:
         routes.append((",".join(spec.waypoints), plan_route(world, GeodesicOracle(world.free), spec).xy))

@@ -15,9 +15,7 @@ def twin_transform(src: Region, dst: Region, recipe_name: str, i: int, turned: b
     """The move that carries region `src` onto `dst` (a function of a Box): a translation when their
     doors face the same way, a half turn about `src`'s centre and a translation when they face
     opposite ways. `turned` imposes the choice (a suite moves all its regions alike)."""
-    if abs(src.width - dst.width) > 0.05 or abs(src.depth - dst.depth) > 0.05:
-        raise InputError(recipe_name, f"twins[{i}]: {src.id} is {src.width:.2f}×{src.depth:.2f} m but {dst.id} is "
-                         f"{dst.width:.2f}×{dst.depth:.2f} m", "twin regions must have the same size")
+    _same_size(src, dst, recipe_name, i)
     (sx, sy), (tx, ty) = src.center, dst.center
     if turned is None:
         turned = _turned(src, dst, recipe_name, i)
@@ -27,6 +25,13 @@ def twin_transform(src: Region, dst: Region, recipe_name: str, i: int, turned: b
 
 
 OPPOSITE = {"N": "S", "S": "N", "E": "W", "W": "E"}
+
+
+def _same_size(src: Region, dst: Region, recipe_name: str, i: int) -> None:
+    """A twin's regions have the same size (within 5 cm), or one line says they differ."""
+    if abs(src.width - dst.width) > 0.05 or abs(src.depth - dst.depth) > 0.05:
+        raise InputError(recipe_name, f"twins[{i}]: {src.id} is {src.width:.2f}×{src.depth:.2f} m but {dst.id} is "
+                         f"{dst.width:.2f}×{dst.depth:.2f} m", "twin regions must have the same size")
 
 
 def _turned(src: Region, dst: Region, recipe_name: str, i: int) -> bool:
@@ -60,6 +65,8 @@ def suite_transforms(plan: FloorPlan, twin, i: int, file: str) -> tuple[list[tup
     if len(pairs) == 1:
         src, dst = pairs[0]
         return [(src, dst, twin_transform(src, dst, file, i))], _turned(src, dst, file, i)
+    for a, b in pairs:
+        _same_size(a, b, file, i)
     doors = [(a, b) for a, b in pairs if a.door_side or b.door_side]
     flags = {_turned(a, b, file, i) for a, b in doors}
     if len(flags) > 1:

@@ -12,7 +12,8 @@ NAME = "render"
 HELP = "render a traversal along a route"
 EXAMPLES = ("topobench world render corridor-rooms --route room-0,corridor-1,room-5 --condition dusk "
             "--out out/trav/corridor-dusk",
-            "topobench world render corridor-long --route room-0,corridor-3 --condition night --people 3 --out out/trav/night")
+            "topobench world render corridor-long --route room-0,corridor-3 --condition night --people 3 --out out/trav/night",
+            "topobench world render office-storeys --route s0/room-0,s0/core,s1/core,s1/room-0 --out out/trav/floors")
 PARENTS = (FORCE, QUIET)
 
 
