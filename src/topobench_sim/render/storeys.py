@@ -18,6 +18,7 @@ from topobench_sim.extras import require
 from topobench_sim.records import Frame
 from topobench_sim.render.backends import get_renderer
 from topobench_sim.render.base import camera_model
+from topobench_sim.render.writing import write_frames
 from topobench_sim.routes.plan import relative_step
 from topobench_sim.routes.storeys import StoreyRoute
 from topobench_sim.world.conditions import Condition
@@ -82,8 +83,6 @@ def storey_frames(building, route: StoreyRoute) -> tuple[Frame, ...]:
 def write_storey_traversal(building, route: StoreyRoute, condition: Condition, out: Path, *, name: str | None = None,
                            backend: str = "pyrender", seed: int = 0, force: bool = False, progress: bool = False) -> Path:
     """Render a building route and write it as a traversal folder (as write_rendered_traversal)."""
-    from topobench_sim.render.traversal import write_frames
-
     images, camera = render_storey_route(building, route, condition, backend, progress, seed=seed)
     worlds = list(building.storeys) + ([building.car] if building.car is not None else [])
     return write_frames(Path(out), worlds, storey_frames(building, route), images, camera, condition, backend, name,

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from topobench_sim.errors import InputError
 from topobench_sim.world.furniture import Element, furnish, partitions, poster
 from topobench_sim.world.geometry import Box
 from topobench_sim.world.layouts import LAYOUT_GENERATORS, WALL_HEIGHT, FloorPlan, Region

@@ -15,7 +15,7 @@ from topobench_sim.errors import InputError
 from topobench_sim.world.core import SOLID_KINDS
 from topobench_sim.world.furniture import Element
 from topobench_sim.world.geometry import Box
-from topobench_sim.world.layouts import RES, WALL_HEIGHT, FloorPlan, Region
+from topobench_sim.world.layouts import RES, WALL_HEIGHT, FloorPlan
 from topobench_sim.world.record import ROBOT_RADIUS
 from topobench_sim.world.recipe import SceneRecipe
 from topobench_sim.world.twins import suite_transforms, twin_transform  # noqa: F401  (where the builds find them)
