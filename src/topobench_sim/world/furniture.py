@@ -109,6 +109,7 @@ MENUS: dict[str, tuple[str, ...]] = {
     "corridor": ("plant", "bench", "cabinet"),
     "aisle": ("plant", "cabinet"),
     "hallway": ("plant", "cabinet", "bench"),
+    "lobby": ("plant", "bench"),
     "living": ("sofa", "shelf", "plant", "cabinet", "desk"),
     "kitchen": ("counter", "cabinet", "plant", "desk"),
     "bedroom": ("bed", "cabinet", "shelf", "plant", "desk"),

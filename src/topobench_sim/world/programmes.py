@@ -242,6 +242,15 @@ def aisle(f: Furnisher) -> None:
             f.placed(role)
 
 
+def lobby(f: Furnisher) -> None:
+    """A lift lobby: kept clear in front of the lift; a plant, a bin, an extinguisher, sometimes a
+    bench, a radiator or a picture."""
+    for role, p in (("plant", 0.6), ("bin", 0.5), ("extinguisher", 0.5), ("bench", 0.3), ("radiator", 0.3)):
+        if f.chance(p):
+            f.placed(role)
+    pictures(f, int(f.rng.random() < 0.5))
+
+
 def hallway(f: Furnisher) -> None:
     """A flat's hallway: pictures, a radiator, sometimes a plant or a bench."""
     pictures(f, int(f.rng.integers(1, 4)))
@@ -295,6 +304,6 @@ def bath(f: Furnisher) -> None:
         f.placed("radiator")
 
 
-PROGRAMMES = {"office": office, "cubicle": cubicle, "corridor": corridor, "aisle": aisle, "hallway": hallway,
+PROGRAMMES = {"office": office, "cubicle": cubicle, "corridor": corridor, "aisle": aisle, "hallway": hallway, "lobby": lobby,
               "living": living, "kitchen": kitchen, "bedroom": bedroom, "bath": bath}
 STRIP_KINDS = ("corridor", "aisle", "hallway")  # regions a route runs along, not to the centre of
