@@ -17,7 +17,8 @@ from topobench_sim.ambiguity.classify import sequence_similarity
 from topobench_sim.ambiguity.factors import FACTOR_TOL, FactorSources, case_extent, pose_factors
 from topobench_sim.ambiguity.rederive import (RouteFn, case_poses, case_similarity, oracle_route, rederive,
                                               travelled_route)
-from topobench_sim.ambiguity.window import NOVEL, REVISIT, Poses, judge_window, nearest_mapping_distance
+from topobench_sim.ambiguity.window import (NOVEL, REVISIT, Poses, judge_window, nearest_mapping_distance,
+                                            pairwise_distance)
 from topobench_sim.errors import InputError
 from topobench_sim.records import Case, Split, SplitParams
 from topobench_sim.world.recipe import SceneRecipe
@@ -121,7 +122,8 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
     elif case.is_revisit:
         members = list(v.gt[-1])
         if members:  # a route never beats the straight line
-            straight = np.min(np.linalg.norm(prior.xy[:, None, :] - prior.xy[None, members, :], axis=2), axis=1)
+            pts = prior.points
+            straight = np.min(pairwise_distance(pts, pts[members]), axis=1)
             short = np.flatnonzero(np.asarray(case.route_to_gt) < straight - ROUTE_SLACK)
             if len(short):
                 j = int(short[0])
@@ -132,12 +134,12 @@ def check_case(case: Case, poses: Mapping[str, Poses], desc: Mapping[str, np.nda
 
 def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) -> list[str]:
     """Validation and test cases never share a place: in each environment, no validation case's test
-    keyframe within `halo` (straight line) of a test case's; both variants of a window share a role."""
+    keyframe within `halo` (straight line, 3D) of a test case's; both variants of a window share a role."""
     out = []
     by_env: dict[str, dict[str, list[tuple[Case, np.ndarray]]]] = defaultdict(lambda: defaultdict(list))
     window_roles: dict[tuple[str, tuple[int, ...]], set[str]] = defaultdict(set)
     for c in cases:
-        by_env[c.env][c.role].append((c, poses[c.test.traversal].take(np.asarray(c.test.frames)).xy))
+        by_env[c.env][c.role].append((c, poses[c.test.traversal].take(np.asarray(c.test.frames)).points))
         window_roles[(c.test.traversal, c.test.frames)].add(c.role)
     for env, roles in sorted(by_env.items()):
         if not roles.get("val") or not roles.get("test"):
@@ -145,7 +147,7 @@ def check_roles(cases: Sequence[Case], poses: Mapping[str, Poses], halo: float) 
         test_xy = np.concatenate([xy for _, xy in roles["test"]])
         owner = [c.id for c, xy in roles["test"] for _ in range(len(xy))]
         for c, xy in roles["val"]:
-            d = np.linalg.norm(xy[:, None, :] - test_xy[None, :, :], axis=2)
+            d = pairwise_distance(xy, test_xy)
             if d.min() <= halo:
                 i, j = np.unravel_index(int(np.argmin(d)), d.shape)
                 out.append(f"{c.id}: validation case within {d.min():.2f} m of test case {owner[j]} "
@@ -180,8 +182,9 @@ def library_differences(recipe: dict) -> list[str]:
 
 class SplitRoutes:
     """Route distances of a split's cases measured afresh, never read from cases.jsonl (DESIGN §3): on a
-    synthetic split, geodesics through each environment's floor plan, rebuilt from the shipped scene
-    recipes the split records (by sha256), the round's twin mode and the world's seed; on a mined or
+    synthetic split, geodesics through each environment's floor plan (through the core between the
+    storeys of a building), rebuilt from the scene recipes the split records — shipped, or the file
+    at the recorded path — by sha256, the round's twin mode and the world's seed; on a mined or
     real split, |Δs| along each traversal and the straight line between traversals. `note` says why
     a synthetic split's worlds could not be rebuilt (its routes are then only checked against the
     straight line)."""
@@ -219,9 +222,10 @@ class SplitRoutes:
             return None
         out = {}
         for text, sha in zip(rec["scenes"], shas):
-            path = packaged("scene").get(Path(text).stem)
-            if path is None or hashlib.sha256(path.read_bytes()).hexdigest() != sha:
-                self.note = f"scene {text} is not a shipped scene with the sha256 split.json records"
+            candidates = [p for p in (packaged("scene").get(Path(text).stem), Path(text)) if p is not None and p.is_file()]
+            path = next((p for p in candidates if hashlib.sha256(p.read_bytes()).hexdigest() == sha), None)
+            if path is None:
+                self.note = f"scene {text} is neither a shipped scene nor a file with the sha256 split.json records"
                 return None
             scene = load_recipe(path)
             for r, mode in modes.items():
@@ -231,19 +235,20 @@ class SplitRoutes:
         return out
 
     def _route(self, env: str) -> RouteFn:
-        """The route function of one environment on its rebuilt floor plan, to every frame of the traversals
-        its cases use (`oracle_route`: one route search per member, reused by the environment's cases);
-        the last two kept (cases come grouped by environment)."""
+        """The route function of one environment on its rebuilt floor plan (through the lift between the
+        storeys of a building), to every frame of the traversals its cases use (`oracle_route`: one route
+        search per member, reused by the environment's cases); the last two kept (cases come grouped by
+        environment)."""
         from topobench_sim.io.traversal import read_frames
-        from topobench_sim.world import GeodesicOracle, build_world
+        from topobench_sim.world.storeys import build_building, building_oracle
 
         if env not in self._oracles:
             while len(self._oracles) >= 2:
                 self._oracles.pop(next(iter(self._oracles)))
             names = sorted({t for c in self.split.cases if c.env == env for t in (c.map.traversal, c.test.traversal)})
-            xy = [[f.x, f.y] for n in names
-                  for f in read_frames(self.split_dir / "traversals" / n / "frames.csv", check_images=False)]
-            self._oracles[env] = oracle_route(GeodesicOracle(build_world(self._worlds[env]).free), np.array(xy))
+            points = [[f.x, f.y, f.z] for n in names
+                      for f in read_frames(self.split_dir / "traversals" / n / "frames.csv", check_images=False)]
+            self._oracles[env] = oracle_route(building_oracle(build_building(self._worlds[env])), np.array(points))
         return self._oracles[env]
 
     def unknown_environment(self, case: Case) -> str | None:

@@ -22,7 +22,7 @@ import numpy as np
 
 from topobench_sim.ambiguity.classify import at_precision
 from topobench_sim.ambiguity.rederive import RouteFn, case_poses, case_similarity
-from topobench_sim.ambiguity.window import Poses, ground_truth, nearest_mapping_distance
+from topobench_sim.ambiguity.window import Poses, frame_poses, ground_truth, nearest_mapping_distance
 from topobench_sim.records import Case, Factors, MeasureParams, Traversal, ViewpointGap
 
 FACTOR_DECIMALS = 6  # metres, degrees and ratios: 1 µm and 1e-6° are far below what any pose source resolves
@@ -196,8 +196,7 @@ class FactorSources:
 
 def traversal_sources(traversals: Sequence[Traversal], descriptors: Mapping[str, np.ndarray]) -> FactorSources:
     """The factor sources of traversals (their frames and meta) and their typing descriptors."""
-    return FactorSources(poses={t.name: Poses(np.array([[f.x, f.y] for f in t.frames], float).reshape(-1, 2),
-                                              np.array([f.yaw for f in t.frames], float)) for t in traversals},
+    return FactorSources(poses={t.name: frame_poses(t.frames) for t in traversals},
                          travelled={t.name: np.array([f.s for f in t.frames], float) for t in traversals},
                          descriptors=descriptors, conditions={t.name: t.meta.condition for t in traversals})
 

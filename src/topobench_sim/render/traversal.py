@@ -5,16 +5,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import cv2
 import numpy as np
 
-from topobench_sim.version import __version__
+from topobench_sim.errors import InputError
 from topobench_sim.extras import require
-from topobench_sim.io.atomic import staged_dir
-from topobench_sim.io.traversal import write_traversal
-from topobench_sim.records import Frame, Traversal, TraversalMeta
+from topobench_sim.records import Frame
 from topobench_sim.render.backends import get_renderer
 from topobench_sim.render.base import camera_model
+from topobench_sim.render.writing import write_frames
 from topobench_sim.routes.plan import Route
 from topobench_sim.world.build import World
 from topobench_sim.world.conditions import Condition
@@ -88,32 +86,33 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
     images, camera = render_route(world, route, condition, backend, progress, seed=seed)
     cam = camera_model(world.recipe.camera)
     frames = route_frames(route, cam.height_m)
-    from topobench_sim.world.attribution import credits_json, world_credits
-
-    credits = tuple(credits_json(world_credits(world)))
-    licence = "CC0-1.0" if not credits else \
-        "CC-BY-3.0: renders of Sweet Home 3D models and textures (see attribution)"
-    meta = TraversalMeta(env=world.recipe.name, condition=condition.name, intrinsics=cam.intrinsics,
-                         source=f"topobench-sim {__version__} ({backend}), recipe {world.recipe.name} seed {world.recipe.seed}",
-                         licence=licence, camera=camera, attribution=credits)
-    with staged_dir(out, force) as tmp:
-        (tmp / "images").mkdir()
-        for fr, img in zip(frames, images):
-            ok, png = cv2.imencode(".png", img[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 3])
-            (tmp / fr.image).write_bytes(png.tobytes())
-        write_traversal(Traversal(name or out.name, meta, frames), tmp)
-    return out
+    return write_frames(out, [world], frames, images, camera, condition, backend, name, force)
 
 
 def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *, backend: str = "pyrender",
                      force: bool = False, progress: bool = True, motion=None) -> Route:
-    """`topobench world render`: build the recipe's world, plan the route — or drive it as a test robot
-    would, given a `motion` (routes/motion.py TestMotion) — and write the traversal; returns the route."""
+    """`topobench world render`: build the recipe's world (a building, for several storeys), plan the
+    route — or drive it as a test robot would, given a `motion` (routes/motion.py TestMotion) — and
+    write the traversal; returns the route (its planar keyframes)."""
     from topobench_sim.routes.motion import drive_route
     from topobench_sim.routes.plan import plan_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
-    world = build_world(load_recipe(recipe_path))
+    recipe = load_recipe(recipe_path)
+    if recipe.storeys > 1:  # waypoints s<k>/<region>: through the building's floors, riding its lift
+        from topobench_sim.render.storeys import write_storey_traversal
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        if motion is not None:
+            raise InputError(recipe_path, "a driven test tour (--test-motion) through several storeys is not "
+                             "supported yet", "render it without --test-motion")
+        building = build_building(recipe)
+        sroute = plan_storey_route(building, spec)
+        write_storey_traversal(building, sroute, condition, out, backend=backend, seed=spec.seed, force=force,
+                               progress=progress)
+        return sroute.route
+    world = build_world(recipe)
     oracle = GeodesicOracle(world.free)
     route = plan_route(world, oracle, spec) if motion is None else drive_route(world, oracle, spec, motion)
     write_rendered_traversal(world, route, condition, out, backend=backend, seed=spec.seed, force=force,

@@ -28,8 +28,8 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
     fig, ax = plt.subplots(figsize=(max(6.0, (x1 - x0) / scale), max(4.0, (y1 - y0) / scale)), layout="constrained")
     ax.imshow(np.where(world.free, 1.0, 0.82), cmap="gray", vmin=0, vmax=1, origin="lower",
               extent=(0, world.free.shape[1] * RES, 0, world.free.shape[0] * RES), interpolation="nearest")
-    twins = {t.target: t for t in world.recipe.twins}
-    sources = {t.source for t in world.recipe.twins}
+    twins = {dst for t in world.recipe.twins for _, dst in t.pairs}
+    sources = {src for t in world.recipe.twins for src, _ in t.pairs}
     unmapped = set(world.unmapped_regions())
     for r in world.plan.regions:
         colour = "tab:red" if r.id in twins else "tab:blue" if r.id in sources else "none"
@@ -49,13 +49,14 @@ def world_map(world, path: Path, routes: Sequence[tuple] = (), title: str | None
             if p.z < 1.0 and e.kind not in ("door", "window"):
                 ax.add_patch(Polygon(p.footprint(), closed=True, color="tab:brown", alpha=0.5, lw=0))
     for t in world.recipe.twins:
-        a, b = world.plan.region(t.source).center, world.plan.region(t.target).center
-        link = ax.annotate("", xy=b, xytext=a, **clip, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
-                                                               connectionstyle="arc3,rad=0.25"))
-        if window is not None:
-            link.arrow_patch.set_clip_box(ax.bbox)
-        ax.text(b[0], b[1] - 0.6, f"twin of {t.source}, f={t.fidelity:g}", color="tab:red", fontsize=6, ha="center",
-                **clip)
+        for source, target in t.pairs:  # each region of a suite
+            a, b = world.plan.region(source).center, world.plan.region(target).center
+            link = ax.annotate("", xy=b, xytext=a, **clip, arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.2,
+                                                                   connectionstyle="arc3,rad=0.25"))
+            if window is not None:
+                link.arrow_patch.set_clip_box(ax.bbox)
+            ax.text(b[0], b[1] - 0.6, f"twin of {source}, f={t.fidelity:g}", color="tab:red", fontsize=6,
+                    ha="center", **clip)
     _draw_routes(ax, routes, 0.35 if window is None else 0.6)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
@@ -99,13 +100,26 @@ def preview_map(recipe_path: Path, spec, out: Path, force: bool = False, motion=
     """`topobench world preview`: the recipe's world map, with the route `spec` plans when given —
     and, given a `motion` (routes/motion.py TestMotion), the same route driven as a test robot would,
     its keyframes and camera headings beside the planned line's."""
+    from topobench_sim.errors import InputError
     from topobench_sim.io.atomic import refuse_overwrite
     from topobench_sim.routes import plan_route
     from topobench_sim.routes.motion import drive_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
     refuse_overwrite(out, force)
-    world = build_world(load_recipe(recipe_path))
+    recipe = load_recipe(recipe_path)
+    if recipe.storeys > 1:  # every storey is built to the ground storey's plan: its map, the route on it
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        if motion is not None:
+            raise InputError(recipe_path, "a driven test tour (--test-motion) through several storeys is not "
+                             "supported yet", "preview it without --test-motion")
+        building = build_building(recipe)
+        routes = [] if spec is None else [(",".join(spec.waypoints), plan_storey_route(building, spec).route.xy)]
+        world_map(building.storeys[0], out, routes)
+        return Path(out)
+    world = build_world(recipe)
     oracle = GeodesicOracle(world.free)
     routes = []
     if spec is not None:
