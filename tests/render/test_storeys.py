@@ -55,11 +55,14 @@ def test_a_route_renders_each_run_in_its_storeys_scene_or_the_car(building):
         assert all(np.array_equal(a, b) for a, b in zip(images[start:stop], alone))  # the camera effects are off
 
 
+BUILDING = ("name: b\nlayout: corridor\nsize: [16, 9]\nseed: 1\nrooms: 4\nstyle: procedural\n"
+            "camera: {width: 48, height: 36, lens: {kind: pinhole}, effects: off}\n"
+            "storeys: 2\ncore: room-3\nunmapped: ['s1/*']\n")
+
+
 def test_world_render_writes_the_storeys_heights(tmp_path):
     scene = tmp_path / "b.yaml"
-    scene.write_text("name: b\nlayout: corridor\nsize: [16, 9]\nseed: 1\nrooms: 4\nstyle: procedural\n"
-                     "camera: {width: 48, height: 36, lens: {kind: pinhole}, effects: off}\n"
-                     "storeys: 2\ncore: room-3\nunmapped: ['s1/*']\n")
+    scene.write_text(BUILDING)
     out = tmp_path / "trav"
     r = run("world", "render", str(scene), "--route", "s0/room-0,s1/room-2", "--out", str(out))
     assert r.returncode == 0, r.stderr
@@ -67,3 +70,24 @@ def test_world_render_writes_the_storeys_heights(tmp_path):
     z = np.array([f.z for f in frames])
     assert z[0] == CAM and z[-1] == CAM + H and ((z > CAM) & (z < CAM + H)).sum() >= 3
     assert np.all(np.diff([f.t for f in frames]) > 0) and np.all(np.diff([f.s for f in frames]) >= 0)
+
+
+def test_world_render_and_preview_drive_a_test_tour_through_the_storeys(tmp_path):
+    scene, motion = tmp_path / "b.yaml", tmp_path / "gen.yaml"
+    scene.write_text(BUILDING)
+    motion.write_text("name: m\nseed: 1\nscenes: [b.yaml]\ncases: {A+P: 1}\n"
+                      "test_motion: {camera_height: 0.6, pitch: -10}\n")
+    out = tmp_path / "trav"
+    r = run("world", "render", str(scene), "--route", "s0/room-0,s1/room-2", "--test-motion", str(motion),
+            "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert " in " in r.stdout  # the driven tour's duration
+    trav = read_traversal(Path(out))
+    z, t = np.array([f.z for f in trav.frames]), np.array([f.t for f in trav.frames])
+    walking = np.isclose(z, 0.6) | np.isclose(z, 0.6 + H)
+    assert z[0] == 0.6 and z[-1] == pytest.approx(0.6 + H) and (~walking).sum() >= 3  # its own camera, on both floors
+    assert np.allclose(np.diff(t)[walking[1:] & walking[:-1]], 1.0) and np.all(np.diff(t) > 0)
+    assert trav.meta.camera["pitch_deg"] == -10.0
+    r = run("world", "preview", str(scene), "--route", "s0/room-0,s1/room-2", "--test-motion", "--out",
+            str(tmp_path / "map.png"))
+    assert r.returncode == 0 and (tmp_path / "map.png").stat().st_size > 10_000, r.stderr

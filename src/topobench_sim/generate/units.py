@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 
-from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor, run_tasks
 from topobench_sim.generate.recipe import ConditionSpec
 from topobench_sim.routes.motion import TestMotion
@@ -70,8 +69,9 @@ def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple
 
 
 def unit_route(world, unit: RenderUnit):
-    """The route a unit renders in its world: keyframed along the planned line every `spacing` metres
-    (a mapping tour), or driven by the unit's motion (a test tour)."""
+    """The route a unit renders in its (one-storey) world: keyframed along the planned line every
+    `spacing` metres (a mapping tour), or driven by the unit's motion (a test tour). A building's is
+    routes/storeys.py `plan_storey_route`, with the same motion."""
     from topobench_sim.routes import RouteSpec, plan_route
     from topobench_sim.routes.motion import drive_route
 
@@ -96,12 +96,9 @@ def run_unit(unit: RenderUnit) -> str:
         from topobench_sim.routes.storeys import plan_storey_route
         from topobench_sim.world.storeys import build_building
 
-        if unit.motion is not None:
-            raise InputError(unit.scene, "a driven test tour (test_motion) through several storeys is not supported yet",
-                             "leave out the generator recipe's test_motion block")
         building = build_building(recipe)
         spec = RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed)
-        write_storey_traversal(building, plan_storey_route(building, spec), condition, out, seed=sensor_seed)
+        write_storey_traversal(building, plan_storey_route(building, spec, unit.motion), condition, out, seed=sensor_seed)
         return str(out)
     world = build_world(recipe)
     write_rendered_traversal(world, unit_route(world, unit), condition, out, seed=sensor_seed)

@@ -46,3 +46,21 @@ class Renderer(Protocol):
         """RGB uint8 images for (n, 4) poses (x, y, z, yaw) in the world's z-up frame, or (n, 5) poses
         whose fifth column is the camera's pitch (rad, positive up; a test platform's camera)."""
         ...
+
+
+def camera_poses(route, height_m: float) -> np.ndarray:
+    """The renderer's poses of a route's keyframes (a routes/plan.py Route): (n, 4) x, y, z, yaw at the
+    route's camera height (the scene camera's where the route has none), and a fifth column, pitch,
+    where the route's camera is pitched."""
+    z = height_m if route.height is None else route.height
+    poses = np.column_stack([route.xy, np.full(len(route.xy), z), route.yaw])
+    return poses if not route.pitch else np.column_stack([poses, np.full(len(poses), route.pitch)])
+
+
+def camera_description(sensor, route) -> dict:
+    """meta.json's camera of a rendered route: the sensor's description (render/camera.py), and the
+    pitch of a route's camera where it is pitched (the test platform's camera looks up or down)."""
+    camera = sensor.describe()
+    if route.pitch:
+        camera["pitch_deg"] = round(math.degrees(route.pitch), 6)
+    return camera

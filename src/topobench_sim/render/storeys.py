@@ -1,12 +1,16 @@
 """Render a route through a building of several storeys (routes/storeys.py): one renderer (one
 pyrender scene) per storey, and one for the lift car with its doors shut, each made when first
 needed; the frames of a run on one storey (or in the shut car) render in that scene, through one
-camera whose sensor state (exposure lag, noise seeds) runs on across the whole route.
+camera whose sensor state (exposure lag, noise seeds) runs on across the whole route. A driven test
+tour's camera stands at its own height and pitch throughout, in the car too (it is the same robot).
 
 A ride's frames render inside the car world: the same car on every floor, so what the camera sees
 between the doors closing and opening does not say which floor it is on. The camera stands at
 its mounting height above the floor of the scene it renders in (every storey's floor is at z = 0
-in its own scene); frames.csv's z is that storey's base plus the camera's height."""
+in its own scene); frames.csv's z is that storey's base plus the camera's height.
+
+Conditions keep their clutter and people off each storey's keyframes, or off its stretch of a driven
+tour's line (its trace)."""
 
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ import numpy as np
 from topobench_sim.extras import require
 from topobench_sim.records import Frame
 from topobench_sim.render.backends import get_renderer
-from topobench_sim.render.base import camera_model
+from topobench_sim.render.base import camera_description, camera_model, camera_poses
 from topobench_sim.render.writing import write_frames
 from topobench_sim.routes.plan import relative_step
 from topobench_sim.routes.storeys import StoreyRoute
@@ -52,14 +56,13 @@ def render_storey_route(building, route: StoreyRoute, condition: Condition, back
     def renderer(key):
         if key not in renderers:
             world = building.car if key == "car" else building.storeys[key]
-            mine = [i for i in range(len(route)) if ("car" if route.riding[i] else int(route.storey[i])) == key]
-            renderers[key] = get_renderer(backend, world, condition, cam, xy[mine])
+            renderers[key] = get_renderer(backend, world, condition, cam, _kept_clear(route, key))
         return renderers[key]
 
     images: list[np.ndarray] = []
     bar = tqdm(total=len(route), desc="render", unit="frame", disable=None if progress else True, leave=False)
     for key, start, stop in scene_runs(route):
-        poses = np.column_stack([xy[start:stop], np.full(stop - start, cam.height_m), yaw[start:stop]])
+        poses = camera_poses(route.route, cam.height_m)[start:stop]
         for a in range(0, len(poses), chunk):
             for i, img in enumerate(renderer(key).render(poses[a:a + chunk]), start + a):
                 step = (0.0, 0.0, 0.0) if i == 0 else relative_step(xy[i - 1], yaw[i - 1], xy[i], yaw[i])
@@ -67,12 +70,22 @@ def render_storey_route(building, route: StoreyRoute, condition: Condition, back
                 images.append(sensor.process(img, i, step, dt))
             bar.update(min(chunk, len(poses) - a))
     bar.close()
-    return images, sensor.describe()
+    return images, camera_description(sensor, route.route)
+
+
+def _kept_clear(route: StoreyRoute, key) -> np.ndarray:
+    """What a scene's condition keeps clear: the keyframes that render in it, or, for a storey of a
+    driven tour, its stretch of the driven line."""
+    r = route.route
+    if key != "car" and r.trace is not None and route.trace_storey is not None:
+        return r.trace[route.trace_storey == key]
+    return r.xy[[i for i in range(len(route)) if ("car" if route.riding[i] else int(route.storey[i])) == key]]
 
 
 def storey_frames(building, route: StoreyRoute) -> tuple[Frame, ...]:
-    """frames.csv rows of a building route: z is the floor's height plus the camera's, t the route's time."""
-    h = building.recipe.camera.height_m
+    """frames.csv rows of a building route: z is the floor's height plus the camera's (a driven tour's
+    own camera height, where it has one), t the route's time."""
+    h = building.recipe.camera.height_m if route.route.height is None else route.route.height
     r = route.route
     return tuple(Frame(index=i, t=round(float(route.t[i]), 6), image=f"images/{i:06d}.png",
                        x=round(float(r.xy[i, 0]), 6), y=round(float(r.xy[i, 1]), 6),

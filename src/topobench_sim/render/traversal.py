@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
-from topobench_sim.errors import InputError
 from topobench_sim.extras import require
 from topobench_sim.records import Frame
 from topobench_sim.render.backends import get_renderer
-from topobench_sim.render.base import camera_model
+from topobench_sim.render.base import camera_description, camera_model, camera_poses  # noqa: F401 (re-exported)
 from topobench_sim.render.writing import write_frames
 from topobench_sim.routes.plan import Route
 from topobench_sim.world.build import World
@@ -46,10 +44,7 @@ def render_route(world: World, route: Route, condition: Condition, backend: str 
             images.append(sensor.process(img, i, step, dt))
         bar.update(min(chunk, len(poses) - start))
     bar.close()
-    camera = sensor.describe()
-    if route.pitch:
-        camera["pitch_deg"] = round(math.degrees(route.pitch), 6)  # the test platform's camera looks up or down
-    return images, camera
+    return images, camera_description(sensor, route)
 
 
 def timestamps(route: Route) -> np.ndarray:
@@ -66,15 +61,6 @@ def route_frames(route: Route, height_m: float) -> tuple[Frame, ...]:
     return tuple(Frame(index=i, t=round(float(times[i]), 6), image=f"images/{i:06d}.png",
                        x=round(float(route.xy[i, 0]), 6), y=round(float(route.xy[i, 1]), 6), z=z,
                        yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(route.xy)))
-
-
-def camera_poses(route: Route, height_m: float) -> np.ndarray:
-    """The renderer's poses of a route's keyframes: (n, 4) x, y, z, yaw at the route's camera height
-    (the scene camera's where the route has none), and a fifth column, pitch, where the route's camera
-    is pitched."""
-    z = height_m if route.height is None else route.height
-    poses = np.column_stack([route.xy, np.full(len(route.xy), z), route.yaw])
-    return poses if not route.pitch else np.column_stack([poses, np.full(len(poses), route.pitch)])
 
 
 def write_rendered_traversal(world: World, route: Route, condition: Condition, out: Path, *, name: str | None = None,
@@ -104,11 +90,8 @@ def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *
         from topobench_sim.routes.storeys import plan_storey_route
         from topobench_sim.world.storeys import build_building
 
-        if motion is not None:
-            raise InputError(recipe_path, "a driven test tour (--test-motion) through several storeys is not "
-                             "supported yet", "render it without --test-motion")
         building = build_building(recipe)
-        sroute = plan_storey_route(building, spec)
+        sroute = plan_storey_route(building, spec, motion)
         write_storey_traversal(building, sroute, condition, out, backend=backend, seed=spec.seed, force=force,
                                progress=progress)
         return sroute.route

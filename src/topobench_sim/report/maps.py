@@ -99,37 +99,44 @@ def write_world_folder(world, out: Path, force: bool = False) -> Path:
 def preview_map(recipe_path: Path, spec, out: Path, force: bool = False, motion=None) -> Path:
     """`topobench world preview`: the recipe's world map, with the route `spec` plans when given —
     and, given a `motion` (routes/motion.py TestMotion), the same route driven as a test robot would,
-    its keyframes and camera headings beside the planned line's."""
-    from topobench_sim.errors import InputError
+    its keyframes and camera headings beside the planned line's. A building of several storeys is drawn
+    on its ground storey's plan (every storey is built to it), the routes of every storey on it."""
     from topobench_sim.io.atomic import refuse_overwrite
-    from topobench_sim.routes import plan_route
-    from topobench_sim.routes.motion import drive_route
-    from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+    from topobench_sim.world import load_recipe
 
     refuse_overwrite(out, force)
-    recipe = load_recipe(recipe_path)
-    if recipe.storeys > 1:  # every storey is built to the ground storey's plan: its map, the route on it
-        from topobench_sim.routes.storeys import plan_storey_route
-        from topobench_sim.world.storeys import build_building
-
-        if motion is not None:
-            raise InputError(recipe_path, "a driven test tour (--test-motion) through several storeys is not "
-                             "supported yet", "preview it without --test-motion")
-        building = build_building(recipe)
-        routes = [] if spec is None else [(",".join(spec.waypoints), plan_storey_route(building, spec).route.xy)]
-        world_map(building.storeys[0], out, routes)
-        return Path(out)
-    world = build_world(recipe)
-    oracle = GeodesicOracle(world.free)
+    world, route_of = _route_planner(load_recipe(recipe_path), spec)
     routes = []
     if spec is not None:
-        planned = plan_route(world, oracle, spec)
+        planned = route_of(None)
         if motion is None:
             routes.append((",".join(spec.waypoints), planned.xy))
         else:
-            driven = drive_route(world, oracle, spec, motion)
+            driven = route_of(motion)
             routes.append((f"planned (a mapping tour): every {spec.spacing:g} m", planned.xy, planned.yaw))
             routes.append((f"driven (a test tour): {len(driven.xy)} keyframes in {driven.t[-1]:.0f} s",
                            driven.xy, driven.yaw))
     world_map(world, out, routes)
     return Path(out)
+
+
+def _route_planner(recipe, spec):
+    """The world a preview draws (a building's ground storey) and route(motion): the spec's route through
+    it, planned (motion None) or driven."""
+    if recipe.storeys > 1:
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        return building.storeys[0], lambda motion: plan_storey_route(building, spec, motion).route
+    from topobench_sim.routes import plan_route
+    from topobench_sim.routes.motion import drive_route
+    from topobench_sim.world import GeodesicOracle, build_world
+
+    world = build_world(recipe)
+    oracle = GeodesicOracle(world.free)
+
+    def route(motion):
+        return plan_route(world, oracle, spec) if motion is None else drive_route(world, oracle, spec, motion)
+
+    return world, route

@@ -67,6 +67,15 @@ class TestMotion:
                 "camera_height": self.camera_height, "pitch": self.pitch}
 
 
+def platform_cameras(motion: TestMotion | dict | None) -> tuple[float, ...]:
+    """The test platform's camera mounting height (m) where a motion (or split.json's record of one) sets
+    its own, else none: what a building's route oracle must know to tell its storeys apart."""
+    if motion is None:
+        return ()
+    height = motion.get("camera_height") if isinstance(motion, dict) else motion.camera_height
+    return () if height is None else (float(height),)
+
+
 @dataclass(frozen=True)
 class Drive:
     """A driven tour: keyframe positions xy (n, 2), camera yaw (n,), travelled distance s (n,) along the
@@ -130,6 +139,12 @@ def point_clearance(free: np.ndarray, clear: np.ndarray, pts: np.ndarray) -> np.
     return np.where(inside & free[row, col], clear[row, col], -1.0)
 
 
+def held_points(held: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Whether each point lies in a `held` cell (a boolean grid of the walkable grid's shape)."""
+    row, col, inside = _cells(held, pts)
+    return inside & np.asarray(held, bool)[row, col]
+
+
 def _dense(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The planned polyline every STEP metres of its length, its corners rounded by a Gaussian of
     BEND_SMOOTH metres (so the offsets' normals turn with the line they are taken from), and the
@@ -181,13 +196,15 @@ def _smooth(u: np.ndarray, each: float) -> np.ndarray:
 
 
 def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, params: TestMotion,
-                    rng: np.random.Generator) -> np.ndarray:
+                    rng: np.random.Generator, held: np.ndarray | None = None) -> np.ndarray:
     """The driven line's offsets (metres, positive to the left) from the planned points `pts` (STEP
     apart, heading of travel `heading`), each inside the clear run of offsets beside its point and, in
-    a bend, within MAX_BEND of its radius on the inside. The Gaussian process of the params is clipped
-    to these bounds and then smoothed and clipped again PASSES times, so the line eases in and out
-    where the floor narrows; on open floor the smoothings are part of the process (its correlation
-    length is the one asked), and the last clip keeps every point clear."""
+    a bend, within MAX_BEND of its radius on the inside; 0 at points whose cell is `held` (a grid like
+    `free`: where the robot keeps to the planned line, such as a lift car). The Gaussian process of the
+    params is clipped to these bounds and then smoothed and clipped again PASSES times, so the line
+    eases in and out where the floor narrows (and into a held place); on open floor the smoothings are
+    part of the process (its correlation length is the one asked), and the last clip keeps every point
+    clear."""
     clear = safe_clearance(clearance_map(free))
     normal = np.stack([-np.sin(heading), np.cos(heading)], axis=1)
     each, first = _smoothing(params.lateral_sigma, params.lateral_length)
@@ -208,6 +225,9 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
     right = np.where(turn < 0, MAX_BEND, MAX_SWING) * radius
     hi = np.maximum(np.minimum(hi, left), lo)   # where the bend bound and the floor disagree, the floor wins
     lo = np.minimum(np.maximum(lo, -right), hi)
+    if held is not None:
+        pinned = held_points(held, pts)
+        lo, hi = np.where(pinned, 0.0, lo), np.where(pinned, 0.0, hi)
     u = np.clip(u, lo, hi)
     for _ in range(PASSES):
         u = np.clip(_smooth(u, each), lo, hi)
@@ -218,22 +238,43 @@ def _unit_noise(seed: Sequence[int], tag: str) -> np.random.Generator:
     return np.random.default_rng([int(v) & 0xFFFFFFFF for v in seed] + [_TAGS[tag]])
 
 
+def _held_ends(path: np.ndarray, pts: np.ndarray, line: np.ndarray, held: np.ndarray | None) -> tuple[np.ndarray, bool]:
+    """The driven line begun and ended exactly at the planned path's ends where these lie in `held`
+    cells (the robot stands there: the rounding of the line's corners would stop it short), and
+    whether its end is such a place (then a keyframe must lie on it)."""
+    if held is None:
+        return line, False
+    start, end = held_points(held, path[[0, -1]])
+    if start and np.hypot(*(line[0] - path[0])) > 1e-9:
+        line = np.vstack([path[:1], line])
+    if end and np.hypot(*(line[-1] - path[-1])) > 1e-9:
+        line = np.vstack([line, path[-1:]])
+    return line, bool(end)
+
+
 def drive(path: np.ndarray, free: np.ndarray, params: TestMotion, seed: Sequence[int],
-          heading_jitter_deg: float = 4.0) -> Drive:
+          heading_jitter_deg: float = 4.0, held: np.ndarray | None = None) -> Drive:
     """The test robot's keyframes along a planned polyline `path` (k, 2) through the walkable grid
     `free`: offset, speed, look-around and camera of `params`, every draw from `seed` (the same seed
     gives the same bytes). Travelled distance s is measured along the driven line; timestamps are the
     keyframe index over the rate; the camera's yaw is the heading of travel plus the look-around plus
-    the route's small heading jitter (as on the map, routes/plan.py)."""
-    pts, heading = _dense(np.asarray(path, float))
-    u = lateral_offsets(free, pts, heading, params, _unit_noise(seed, "lateral"))
+    the route's small heading jitter (as on the map, routes/plan.py). `held` (a boolean grid like
+    `free`, None: nowhere) marks where the robot keeps to the planned line — no lateral offset — and
+    stands: a path that begins or ends in a held cell (a lift car) is driven from or to its exact end,
+    the last keyframe there (after a shorter last step: the robot stops)."""
+    path = np.asarray(path, float)
+    pts, heading = _dense(path)
+    u = lateral_offsets(free, pts, heading, params, _unit_noise(seed, "lateral"), held)
     line = pts + u[:, None] * np.stack([-np.sin(heading), np.cos(heading)], axis=1)
+    line, stop = _held_ends(path, pts, line, held)
     run = np.r_[0.0, np.cumsum(np.hypot(*np.diff(line, axis=0).T))]
     lo, hi = params.spacing
     n_max = int(math.ceil(run[-1] / lo)) + 2
     share = ndtr(smooth_noise(_unit_noise(seed, "speed"), n_max, 1.0, params.speed_time * params.rate))
     s = np.r_[0.0, np.cumsum(lo + (hi - lo) * share)]
     s = s[s <= run[-1] + 1e-9]
+    if stop and run[-1] - s[-1] > 1e-9:
+        s = np.r_[s, run[-1]]
     if len(s) < 2:
         s = np.array([0.0, run[-1]])
     xy = np.stack([np.interp(s, run, line[:, 0]), np.interp(s, run, line[:, 1])], axis=1)

@@ -7,6 +7,12 @@ to face the doors, the doors open, and it walks out on the other floor. Across t
 does not move in the plane (its yaw turns; the odometry of those steps is a turn in place), its
 travelled distance `s` does not grow (s is the robot's own travel), time does, and the floor under
 it rises or falls at the lift's speed.
+
+A test tour driven as a second robot would (routes/motion.py `drive`, given a TestMotion) is driven
+by the same model on every walked stretch of every storey, on that storey's walkable grid: off the
+planned line, at its speed, looking around, at its camera's height and pitch; inside the car it keeps
+to the planned line and stops at the car's centre, as a planned route does. Walking keyframes then
+come at the motion's rate (their t the drive's), and each ride adds its own time as above.
 """
 
 from __future__ import annotations
@@ -17,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from topobench_sim.errors import InputError
-from topobench_sim.routes.plan import Route, RouteSpec, plan_route
+from topobench_sim.routes.motion import MOTION_SEED_TAG, TRACE_EVERY, TestMotion, drive
+from topobench_sim.routes.plan import Route, RouteSpec, plan_route, planned_path, regions_of
 from topobench_sim.world.core import DOOR_TIME, LIFT_ID, LIFT_SPEED, storey_id
 from topobench_sim.world.geodesic import GeodesicOracle
 
@@ -30,13 +37,16 @@ LEG_SEED = 7919  # keeps each floor's heading jitter its own
 class StoreyRoute:
     """A route through a building: the planar keyframes (`route`, with building-wide region ids),
     per keyframe the storey whose floor the robot is on (during a ride, the nearest), the height of
-    the floor under it, its time, and whether it is inside the car with the doors shut."""
+    the floor under it, its time, and whether it is inside the car with the doors shut. A driven tour's
+    `route` also carries t (the same times), its camera's height and pitch, and its trace (the driven
+    line, every storey's one after the other), `trace_storey` the storey of each trace point."""
 
     route: Route
     storey: np.ndarray
     floor_z: np.ndarray
     t: np.ndarray
     riding: np.ndarray
+    trace_storey: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.route.s)
@@ -91,23 +101,50 @@ def _ride(yaw0: float, yaw1: float, z0: float, z1: float) -> tuple[np.ndarray, n
     return t, np.arctan2(np.sin(yaw), np.cos(yaw)), z0 + (z1 - z0) * (t - DOOR_TIME) / travel, duration
 
 
-def plan_storey_route(building, spec: RouteSpec) -> StoreyRoute:
-    """Plan a route through a building's waypoints, riding the lift wherever the next one is on another
-    storey; keyframes every `spacing` metres of walking and every RIDE_FRAME_S seconds of a ride."""
+def _driven_leg(building, k: int, wps: list[str], spec: RouteSpec, motion: TestMotion, seed: int,
+                into: bool, out_of: bool) -> Route:
+    """One storey's stretch of a driven tour: the planned line through its waypoints (begun at the car's
+    centre when it comes out of the car, ended there when it goes in) driven by `drive` on the storey's
+    walkable grid, holding the planned line inside the car."""
+    world = building.storeys[k]
+    lift = building.lift_xy()
+    path = planned_path(world, GeodesicOracle(world.free), RouteSpec(tuple(wps), spec.spacing, spec.heading_jitter_deg,
+                                                                     seed))
+    path = np.vstack(([lift] if out_of else []) + [path] + ([lift] if into else []))
+    d = drive(path, world.free, motion, (seed, MOTION_SEED_TAG), spec.heading_jitter_deg, held=building.lift_mask())
+    trace = np.concatenate([d.line[::TRACE_EVERY], d.line[-1:]])
+    return Route(d.xy, d.yaw, d.s, regions_of(world, d.xy), t=d.t, height=d.height, pitch=d.pitch, trace=trace)
+
+
+def _legs_routes(building, spec: RouteSpec, motion: TestMotion | None) -> list[tuple[int, Route]]:
+    """Each storey's stretch of the route, planned every `spacing` metres or driven by `motion`, from and
+    to the car's centre where it rides the lift."""
     legs = _legs(building, spec.waypoints)
     lift = building.lift_xy()
     here = f"{float(lift[0])!r},{float(lift[1])!r}"
-    parts, rides = [], []
+    parts = []
     for n, (k, tokens) in enumerate(legs):
         wps = ([here] if n else []) + tokens + ([here] if n < len(legs) - 1 else [])
+        seed = spec.seed + LEG_SEED * n
+        if motion is not None:
+            parts.append((k, _driven_leg(building, k, wps, spec, motion, seed, n < len(legs) - 1, n > 0)))
+            continue
         world = building.storeys[k]
-        leg = plan_route(world, GeodesicOracle(world.free),
-                         RouteSpec(tuple(wps), spec.spacing, spec.heading_jitter_deg, spec.seed + LEG_SEED * n))
+        leg = plan_route(world, GeodesicOracle(world.free), RouteSpec(tuple(wps), spec.spacing, spec.heading_jitter_deg, seed))
         if n < len(legs) - 1:
             leg = _to_the_end(leg, lift, spec.spacing)
         if n:
             leg = _from_the_start(leg, lift, spec.spacing)
         parts.append((k, leg))
+    return parts
+
+
+def plan_storey_route(building, spec: RouteSpec, motion: TestMotion | None = None) -> StoreyRoute:
+    """Plan a route through a building's waypoints, riding the lift wherever the next one is on another
+    storey; keyframes every `spacing` metres of walking — or, given a `motion`, every stretch driven as a
+    test robot would, keyframes at its rate — and every RIDE_FRAME_S seconds of a ride."""
+    parts = _legs_routes(building, spec, motion)
+    lift = building.lift_xy()
     xy, yaw, s, regions, storey, floor_z, t, riding = [], [], [], [], [], [], [], []
     s0 = t0 = 0.0
     for n, (k, leg) in enumerate(parts):
@@ -124,17 +161,26 @@ def plan_storey_route(building, spec: RouteSpec) -> StoreyRoute:
             t.append(t0 + rt)
             riding.append(np.ones(len(rt), bool))
             t0 += duration
+        walk = leg.s / SPEED if leg.t is None else leg.t  # a driven stretch keeps its own clock
         xy.append(leg.xy)
         yaw.append(leg.yaw)
         s.append(s0 + leg.s)
         regions += [storey_id(k, r) if r else "" for r in leg.regions]
         storey.append(np.full(len(leg.s), k))
         floor_z.append(np.full(len(leg.s), building.base_z(k)))
-        t.append(t0 + leg.s / SPEED)
+        t.append(t0 + walk)
         riding.append(np.zeros(len(leg.s), bool))
-        s0, t0 = s0 + float(leg.s[-1]), t0 + float(leg.s[-1]) / SPEED
-    route = Route(np.concatenate(xy), np.concatenate(yaw), np.concatenate(s), tuple(regions))
-    return StoreyRoute(route, np.concatenate(storey), np.concatenate(floor_z), np.concatenate(t), np.concatenate(riding))
+        s0, t0 = s0 + float(leg.s[-1]), t0 + float(walk[-1])
+    times = np.concatenate(t)
+    if motion is None:
+        route = Route(np.concatenate(xy), np.concatenate(yaw), np.concatenate(s), tuple(regions))
+        return StoreyRoute(route, np.concatenate(storey), np.concatenate(floor_z), times, np.concatenate(riding))
+    first = parts[0][1]
+    route = Route(np.concatenate(xy), np.concatenate(yaw), np.concatenate(s), tuple(regions), t=times,
+                  height=first.height, pitch=first.pitch, trace=np.concatenate([leg.trace for _, leg in parts]))
+    trace_storey = np.concatenate([np.full(len(leg.trace), k) for k, leg in parts])
+    return StoreyRoute(route, np.concatenate(storey), np.concatenate(floor_z), times, np.concatenate(riding),
+                       trace_storey)
 
 
 def storey_tour(building, regions: list[str], start: str) -> tuple[str, ...]:

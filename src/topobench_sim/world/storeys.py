@@ -77,6 +77,10 @@ class Building:
         """Where the lift car's floor centre is (the same on every storey)."""
         return np.array(self.plan.region(LIFT_ID).center)
 
+    def lift_mask(self) -> np.ndarray:
+        """The plan's grid cells the lift car covers (the same on every storey)."""
+        return self.plan.labels() == [r.id for r in self.plan.regions].index(LIFT_ID)
+
 
 def build_building(recipe: SceneRecipe) -> Building:
     """The building a recipe describes: one storey (exactly `build_world`'s world) or several."""
