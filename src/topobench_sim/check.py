@@ -240,6 +240,7 @@ class SplitRoutes:
         search per member, reused by the environment's cases); the last two kept (cases come grouped by
         environment)."""
         from topobench_sim.io.traversal import read_frames
+        from topobench_sim.routes.motion import platform_cameras
         from topobench_sim.world.storeys import build_building, building_oracle
 
         if env not in self._oracles:
@@ -248,7 +249,9 @@ class SplitRoutes:
             names = sorted({t for c in self.split.cases if c.env == env for t in (c.map.traversal, c.test.traversal)})
             points = [[f.x, f.y, f.z] for n in names
                       for f in read_frames(self.split_dir / "traversals" / n / "frames.csv", check_images=False)]
-            self._oracles[env] = oracle_route(building_oracle(build_building(self._worlds[env])), np.array(points))
+            cameras = platform_cameras(self.split.recipe.get("test_motion"))  # a test platform's own camera height
+            self._oracles[env] = oracle_route(building_oracle(build_building(self._worlds[env]), cameras),
+                                              np.array(points))
         return self._oracles[env]
 
     def unknown_environment(self, case: Case) -> str | None:

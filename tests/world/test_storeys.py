@@ -124,3 +124,27 @@ def test_a_point_mid_ride_reaches_either_floor_by_riding(building):
 def test_the_oracle_of_a_building_is_rebuilt_the_same(building):
     g1, g2 = storey_grid(building), storey_grid(build_building(two_storeys()))
     assert g1.levels == (CAM, CAM + H) and all(np.array_equal(a, b) for a, b in zip(g1.frees, g2.frees))
+
+
+def test_a_test_platforms_lower_camera_stands_on_its_floor_and_route_searches_reuse_in_3d(building):
+    # A test robot whose camera is mounted 0.5 m up (not the scene's 1.3 m) walks the same floors: its
+    # points, in the car too, stand on their storey — the same route distances as the scene camera's.
+    from topobench_sim.ambiguity.rederive import oracle_route
+    from topobench_sim.ambiguity.window import Poses
+
+    low = building_oracle(building, cameras=(0.5,))
+    car = building.lift_xy()
+    pts = np.array([[2.0, 7.0], [12.0, 5.0], car])
+    scene = np.vstack([np.column_stack([pts, np.full(3, z)]) for z in (CAM, CAM + H)])
+    robot = scene - np.array([0.0, 0.0, CAM - 0.5])
+    assert np.array_equal(low.distances(robot, scene), building_oracle(building).distances(scene))
+    mid = np.r_[car, CAM + 1.0]  # mid-ride, 1 m above the ground floor's level (as the scene camera's)
+    assert low.distances(mid[None], robot[[2, 5]])[0] == pytest.approx([1.0, H - 1.0], abs=1e-9)
+    # Without being told, a point off the car is still on the floor whose level is nearest.
+    assert np.array_equal(building_oracle(building).distances(robot[:2], scene[:2]), low.distances(scene[:2]))
+    # The route function that reuses its searches answers as the direct one, on x, y, z points.
+    targets = np.vstack([scene, robot])
+    direct, reusing = oracle_route(low), oracle_route(low, targets)
+    prior = Poses(targets[:, :2], np.zeros(len(targets)), targets[:, 2])
+    for members in ((0,), (3, 7), (11,)):
+        np.testing.assert_array_equal(reusing(prior, members), direct(prior, members))

@@ -35,6 +35,7 @@ from topobench_sim.io.manifest import manifest
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams
+from topobench_sim.routes.motion import platform_cameras
 from topobench_sim.routes.storeys import storey_tour
 from topobench_sim.world import GeodesicOracle, load_recipe
 from topobench_sim.world.storey_geodesic import route_oracle
@@ -192,9 +193,10 @@ class _Plan:
     grid: object
 
 
-def _world_tours(wrecipe):
-    """A world's toured regions, its unmapped ones, what its route oracle is made from, and the tour
-    rule: nearest region next on one storey; storey by storey, riding the lift, in a building."""
+def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
+    """A world's toured regions, its unmapped ones, what its route oracle is made from (with the
+    mounting heights of the test platform's `cameras`, where they differ from the scene's), and the
+    tour rule: nearest region next on one storey; storey by storey, riding the lift, in a building."""
     building = build_building(wrecipe)
     if not building.multi:
         world = building.storeys[0]
@@ -202,7 +204,7 @@ def _world_tours(wrecipe):
         return ([x.id for x in world.plan.regions], set(world.unmapped_regions()), world.free,
                 lambda regions, start: tour(world, oracle, regions, start))
     regions = building.region_ids(toured=True)
-    return (regions, set(building.unmapped_regions()) & set(regions), storey_grid(building),
+    return (regions, set(building.unmapped_regions()) & set(regions), storey_grid(building, cameras),
             lambda todo, start: storey_tour(building, todo, start))
 
 
@@ -216,7 +218,7 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) 
     for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
         env, wrecipe = environment(scene, r, k, mode)
         wseed = wrecipe.seed
-        regions, wing, grid, tour_of = _world_tours(wrecipe)
+        regions, wing, grid, tour_of = _world_tours(wrecipe, platform_cameras(recipe.test_motion))
         mapped = [x for x in regions if x not in wing]
         srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}

@@ -8,7 +8,13 @@ numbers, since a detour through another floor returns to the same car cell and c
 The stair is left out: a wheeled robot cannot climb it (and a dog-leg stair is the longer way).
 
 Points are (x, y, z) with z the camera's height (its storey's level plus the camera's mounting
-height). A point between two levels is in the lift mid-ride: it reaches either level by riding.
+height). A point in the car between two levels is in the lift mid-ride: it reaches either level by
+riding. A test platform whose camera is mounted at another height (routes/motion.py TestMotion
+camera_height) stands on a storey at that storey's level plus its offset (`StoreyGrid.offsets`); a
+point outside the car always stands on the storey whose level is nearest (only the car rides), and
+walking on a storey is the floor's geodesic whatever the camera's height. A point mid-ride is taken
+for the scene camera's (its levels), which for a test platform's camera errs by at most the heights'
+difference, on the few keyframes of a ride.
 """
 
 from __future__ import annotations
@@ -27,11 +33,13 @@ CHUNK = 64  # rows per min-plus block (memory: CHUNK × lift cells × columns)
 @dataclass(frozen=True)
 class StoreyGrid:
     """What a building's route oracle is made from: each storey's walkable grid, the camera's level
-    on each storey, and the cells the lift car covers (the same on every storey)."""
+    on each storey, the cells the lift car covers (the same on every storey), and the offsets (m) from
+    those levels of other cameras that traverse the building (a test platform's)."""
 
     frees: tuple[np.ndarray, ...]
     levels: tuple[float, ...]
     lift: np.ndarray
+    offsets: tuple[float, ...] = ()
 
     def oracle(self) -> "StoreyOracle":
         """The route oracle of these grids."""
@@ -56,15 +64,24 @@ class StoreyOracle:
         """The storey whose level is nearest each height."""
         return np.argmin(np.abs(np.asarray(z, float)[:, None] - self.levels[None, :]), axis=1)
 
+    def _stance(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per point, the storey it stands on (−1: mid-ride in the car) and its camera's offset from the
+        scene camera's (0 mid-ride): on a level of any camera, or, outside the car, on the storey whose
+        level is nearest (only the car rides)."""
+        offsets = np.r_[0.0, np.asarray(self.grid.offsets, float)]
+        gaps = np.abs(pts[:, 2][:, None, None] - (self.levels[None, :] + offsets[:, None])[None])  # (n, cams, storeys)
+        g, k = np.unravel_index(np.argmin(gaps.reshape(len(pts), -1), axis=1), gaps.shape[1:])
+        standing = (gaps[np.arange(len(pts)), g, k] <= LEVEL_TOL) | ~self._in_lift[self.floors[0].cell(pts)]
+        return np.where(standing, k, -1), np.where(standing, offsets[g], 0.0)
+
     def _attachments(self, pts: np.ndarray) -> list[list[tuple[int, float]]]:
-        """Per point, (storey, vertical travel to its level): one on a level, the two levels around
-        it mid-ride (or the nearest, beyond the lowest or highest)."""
+        """Per point, (storey, vertical travel to its level): one where it stands; mid-ride, the two
+        levels around it (or the nearest, beyond the lowest or highest) — the scene camera's levels: a
+        test platform's camera mid-ride is taken for it, off by at most their heights' difference."""
         out = []
-        for z in pts[:, 2]:
-            dz = z - self.levels
-            k = int(np.argmin(np.abs(dz)))
-            if abs(dz[k]) <= LEVEL_TOL:
-                out.append([(k, 0.0)])
+        for z, k in zip(pts[:, 2], self._stance(pts)[0]):
+            if k >= 0:
+                out.append([(int(k), 0.0)])
                 continue
             below = [i for i in range(len(self.levels)) if self.levels[i] < z]
             above = [i for i in range(len(self.levels)) if self.levels[i] > z]
@@ -114,14 +131,17 @@ class StoreyOracle:
         return out + ride
 
     def _ride_pairs(self, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-        """Two points both in the car: the ride between their heights and the step across the car."""
+        """Two points both in the car: the ride between their heights (each camera's taken back to the scene
+        camera's) and the step across the car."""
         la = self._in_lift[self.floors[0].cell(a)]
         lb = self._in_lift[self.floors[0].cell(b)]
         if not la.any() or not lb.any():
             return
         ia, jb = np.flatnonzero(la), np.flatnonzero(lb)
         planar = self.floors[0].distances(a[ia], b[jb])
-        d = planar + np.abs(a[ia, 2][:, None] - b[jb, 2][None, :])
+        ha = a[ia, 2] - self._stance(a[ia])[1]  # the scene camera's height at the car's place on the ride
+        hb = b[jb, 2] - self._stance(b[jb])[1]
+        d = planar + np.abs(ha[:, None] - hb[None, :])
         np.minimum.at(out, (ia[:, None], jb[None, :]), d)
 
 

@@ -101,22 +101,24 @@ def build_building(recipe: SceneRecipe) -> Building:
     return building
 
 
-def storey_grid(building: Building):
+def storey_grid(building: Building, cameras: tuple[float, ...] = ()):
     """What the building's route oracle is made from (world/storey_geodesic.py): for one storey its
-    walkable grid, for several every storey's grid, the camera's level on each and the lift's cells."""
+    walkable grid, for several every storey's grid, the camera's level on each, the lift's cells, and
+    the offsets of other `cameras` (mounting heights in metres: a test platform's) from the scene camera's."""
     from topobench_sim.world.storey_geodesic import StoreyGrid
 
     if not building.multi:
         return building.storeys[0].free
-    lab = building.plan.labels()
-    lift = lab == [r.id for r in building.plan.regions].index(LIFT_ID)
+    lift = building.lift_mask()
     cam = building.recipe.camera.height_m
+    offsets = tuple(sorted({float(h) - cam for h in cameras if float(h) != cam}))
     return StoreyGrid(tuple(w.free for w in building.storeys),
-                      tuple(building.base_z(k) + cam for k in range(len(building.storeys))), lift)
+                      tuple(building.base_z(k) + cam for k in range(len(building.storeys))), lift, offsets)
 
 
-def building_oracle(building: Building):
-    """The route oracle of a building: GeodesicOracle for one storey, StoreyOracle for several."""
+def building_oracle(building: Building, cameras: tuple[float, ...] = ()):
+    """The route oracle of a building: GeodesicOracle for one storey, StoreyOracle for several (other
+    cameras' mounting heights as for `storey_grid`)."""
     from topobench_sim.world.storey_geodesic import route_oracle
 
-    return route_oracle(storey_grid(building))
+    return route_oracle(storey_grid(building, cameras))
