@@ -140,6 +140,26 @@ def test_relative_offset_and_the_viewpoint_gap_by_hand():
     assert viewpoint_gap(test, prior, ((), (), (), (2,)), n_mapping=2) is None  # no member in the map
 
 
+def test_in_3d_the_gap_is_horizontal_and_its_member_on_the_test_keyframes_storey():
+    # Map keyframe 0 at (0, 0), camera 1.3 m up, heading +y; keyframe 1 right above it on the next storey
+    # (z = 1.3 + 3.9). The test platform's camera is 0.8 m lower (z = 0.5) at (0.5, 0.3), heading 100°:
+    # 3D distance √(0.5² + 0.3² + 0.8²) to keyframe 0, lateral 0.5 m (the height is no sideways step);
+    # keyframe 1 is 4.7 m away in 3D, no ground truth, though it has the same x, y.
+    prior = Poses(np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([np.pi / 2, np.pi / 2]), np.array([1.3, 5.2]))
+    test = Poses(np.array([[0.5, 0.3]]), np.array([np.radians(100)]), np.array([0.5]))
+    dist, lateral = relative_offset(test, prior)
+    assert dist[0, 0] == pytest.approx(np.sqrt(0.25 + 0.09 + 0.64))
+    assert dist[0, 1] == pytest.approx(np.sqrt(0.25 + 0.09 + 4.7 ** 2))
+    assert lateral[0, 0] == pytest.approx(0.5) and lateral[0, 1] == pytest.approx(0.5)
+    gt = ground_truth(test, prior)
+    assert gt == ((0,),)
+    assert viewpoint_gap(test, prior, gt, n_mapping=2) == ViewpointGap(0.5, 10.0)
+    # One storey at one camera height: the same numbers as planar poses, bit for bit.
+    flat = Poses(prior.xy[:1], prior.yaw[:1])
+    same = relative_offset(Poses(test.xy, test.yaw, np.array([1.3])), Poses(prior.xy[:1], prior.yaw[:1], np.array([1.3])))
+    assert all(np.array_equal(a, b) for a, b in zip(same, relative_offset(Poses(test.xy, test.yaw), flat)))
+
+
 def test_the_nearest_member_gives_the_gap():
     # Two members of one ground-truth set: the nearer by position (0.2 m, heading 0) is the one measured,
     # not the one with the closer heading (1.0 m away, heading 30°).

@@ -5,12 +5,14 @@ and the typing model's descriptors, never from what a generator planned:
   ends there is still of the case's aliased type (A+P for revisits, A.O. for novel cases), each judged
   by the window kernel (`judge_window`) on the same map;
 - `viewpoint_gap`: the medians, over the test keyframes with ground truth in the mapping sequence, of
-  the lateral offset from and the yaw difference to the nearest mapping keyframe of that ground truth;
-- `spacing_ratio`: the median keyframe step of the test sequence over that of the mapping sequence;
+  the lateral offset (horizontal) from and the yaw difference to the nearest mapping keyframe (3D) of
+  that ground truth — on the same storey, since ground truth is 3D within 1.5 m;
+- `spacing_ratio`: the median keyframe step (travelled distance `s`, which a lift ride does not add
+  to) of the test sequence over that of the mapping sequence;
 - `condition_pair`: the map's and the test traversal's condition.
 
 Every stored value is rounded to a fixed precision, so the same poses and descriptors give the same
-bytes. Position maths lives in `relative_offset` alone (planar today; where 3D poses arrive, there).
+bytes. Position maths lives in `relative_offset` alone (3D where the poses carry z, DESIGN §3).
 Pure: arrays in, records out."""
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from topobench_sim.ambiguity.classify import at_precision
 from topobench_sim.ambiguity.rederive import RouteFn, case_poses, case_similarity
-from topobench_sim.ambiguity.window import Poses, frame_poses, ground_truth, nearest_mapping_distance
+from topobench_sim.ambiguity.window import Poses, frame_poses, ground_truth, nearest_mapping_distance, pairwise_distance
 from topobench_sim.records import Case, Factors, MeasureParams, Traversal, ViewpointGap
 
 FACTOR_DECIMALS = 6  # metres, degrees and ratios: 1 µm and 1e-6° are far below what any pose source resolves
@@ -38,13 +40,15 @@ def factor_precision(x: float) -> float:
 
 def relative_offset(points: Poses, refs: Poses) -> tuple[np.ndarray, np.ndarray]:
     """(distance, lateral) of every point from every reference pose, each (n_points, n_refs), in metres:
-    the straight-line distance, and |the offset's component perpendicular to the reference's heading|.
-    The one place where positions are compared for the factors (a third coordinate joins here)."""
+    the straight-line distance (3D where both carry z, as ground truth measures it: window.py
+    `pairwise_distance`), and |the offset's horizontal component perpendicular to the reference's
+    heading| (a camera's height above the floor is no sideways step). The one place where positions
+    are compared for the factors."""
     p, r = np.asarray(points.xy, float).reshape(-1, 2), np.asarray(refs.xy, float).reshape(-1, 2)
     d = p[:, None, :] - r[None, :, :]
     yaw = np.asarray(refs.yaw, float)[None, :]
     lateral = np.abs(-np.sin(yaw) * d[..., 0] + np.cos(yaw) * d[..., 1])
-    return np.linalg.norm(d, axis=2), lateral
+    return pairwise_distance(points.points, refs.points), lateral
 
 
 def heading_difference_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -157,9 +161,9 @@ def aliased_extent(types: Sequence[str | None]) -> int:
 
 def viewpoint_gap(test: Poses, prior: Poses, gt: Sequence[Sequence[int]], n_mapping: int) -> ViewpointGap | None:
     """Medians over the test keyframes whose ground truth holds a mapping keyframe: the lateral offset
-    (m) from the nearest such member (by position) and the |yaw difference| (°) to it; None when no test
-    keyframe has one. Intermediate keyframes are left out: they are the robot's own path a moment ago,
-    not the map's view of the place."""
+    (m, horizontal) from the nearest such member (by position, 3D: a member is on the test keyframe's
+    storey) and the |yaw difference| (°) to it; None when no test keyframe has one. Intermediate
+    keyframes are left out: they are the robot's own path a moment ago, not the map's view of the place."""
     dist, lateral = relative_offset(test, prior)
     lat, yaw = [], []
     for e, g in enumerate(gt):
@@ -175,8 +179,9 @@ def viewpoint_gap(test: Poses, prior: Poses, gt: Sequence[Sequence[int]], n_mapp
 
 
 def spacing_ratio(test_s: np.ndarray, map_s: np.ndarray) -> float | None:
-    """Median step (travelled distance between consecutive keyframes) of the test sequence over that of
-    the mapping sequence; None when either has fewer than two keyframes or the map's median step is 0."""
+    """Median step (travelled distance between consecutive keyframes: a lift ride's keyframes add none,
+    the robot stands in the car) of the test sequence over that of the mapping sequence; None when
+    either has fewer than two keyframes or the map's median step is 0."""
     ts, ms = np.diff(np.asarray(test_s, float)), np.diff(np.asarray(map_s, float))
     if len(ts) == 0 or len(ms) == 0 or np.median(ms) <= 0:
         return None
@@ -185,8 +190,8 @@ def spacing_ratio(test_s: np.ndarray, map_s: np.ndarray) -> float | None:
 
 @dataclass(frozen=True)
 class FactorSources:
-    """What a split's factors are measured from, by traversal name: every frame's planar pose and travelled
-    distance `s` (frames.csv), the typing model's descriptor rows, and the condition (meta.json)."""
+    """What a split's factors are measured from, by traversal name: every frame's pose (x, y, z, yaw) and
+    travelled distance `s` (frames.csv), the typing model's descriptor rows, and the condition (meta.json)."""
 
     poses: Mapping[str, Poses]
     travelled: Mapping[str, np.ndarray]
