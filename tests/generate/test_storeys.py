@@ -75,3 +75,30 @@ def test_verify_rebuilds_the_building_and_measures_routes_through_the_lift(store
     assert ok and "routes measured afresh: no violations" in lines[-1], lines
     report = json.loads((storey_split / "generation" / "report.json").read_text())
     assert report["windows"].get("A.O.", 0) > 0
+
+
+@pytest.fixture(scope="module")
+def driven_split(tmp_path_factory):
+    """The same building and recipe with its test tour driven as a second robot would, its camera 0.5 m up."""
+    tmp = tmp_path_factory.mktemp("driven-storeys")
+    (tmp / "scene.yaml").write_text(SCENE)
+    (tmp / "gen.yaml").write_text(RECIPE.format(scene=tmp / "scene.yaml") + "test_motion: {camera_height: 0.5}\n")
+    r = run("generate", tmp / "gen.yaml", "--out", tmp / "split", "--quiet")
+    assert r.returncode == 0, r.stderr
+    return tmp / "split"
+
+
+@pytest.mark.slow
+def test_a_driven_test_tour_rides_on_to_the_other_floor_and_verify_re_derives_every_case(driven_split):
+    test = read_frames(driven_split / "traversals" / "tiny-storeys-dusk" / "frames.csv")
+    z, t = np.array([f.z for f in test]), np.array([f.t for f in test])
+    walking = np.isclose(z, 0.5) | np.isclose(z, 0.5 + H)
+    assert np.isclose(z, 0.5).any() and np.isclose(z, 0.5 + H).any() and (~walking).sum() >= 3  # and a ride
+    both = walking[1:] & walking[:-1]
+    assert np.allclose(np.diff(t)[both], 1.0)  # one keyframe a second while it walks, on either floor
+    lines, ok = verify_split(driven_split)
+    assert ok and "with their difficulty factors" in lines[-1] and "routes measured afresh: no violations" in lines[-1], lines
+    split = read_split(driven_split)
+    assert split.recipe["test_motion"]["camera_height"] == 0.5
+    gaps = [c.factors.viewpoint_gap for c in split.cases if c.is_revisit and c.factors.viewpoint_gap is not None]
+    assert gaps and all(g.lateral_m < 1.5 for g in gaps)  # horizontal: the camera's 0.8 m drop is no sideways step
