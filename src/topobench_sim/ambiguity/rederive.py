@@ -37,27 +37,29 @@ RouteFn = Callable[[Poses, tuple[int, ...]], np.ndarray]
 
 
 def oracle_route(oracle, targets: np.ndarray | None = None) -> RouteFn:
-    """route(prior poses, members) on a world's floor plan: the geodesic (`oracle.distances`) from every
-    map index to the nearest member. With `targets` — every position a prior can hold, such as all frames
-    of an environment's traversals — each member's route search runs once, to all of them, and is read
-    again by later calls (the same numbers: one search per source, read at other cells); a prior with a
-    position outside them is measured directly."""
+    """route(prior poses, members) on a world's floor plan: the geodesic (`oracle.distances`, between the
+    poses' points: x, y, or x, y, z through a building's lift) from every map index to the nearest member.
+    With `targets` — every position a prior can hold, such as all frames of an environment's traversals,
+    with as many coordinates as the poses' points — each member's route search runs once, to all of them,
+    and is read again by later calls (the same numbers: one search per source, read at other cells); a
+    prior with a position outside them is measured directly."""
     if targets is None:
-        return lambda prior, members: oracle.distances(np.asarray(prior.xy)[list(members)], prior.xy).min(axis=0)
-    targets = np.asarray(targets, dtype=float).reshape(-1, 2)
-    column = {(float(x), float(y)): i for i, (x, y) in enumerate(targets)}
-    fields: dict[tuple[float, float], np.ndarray] = {}
+        return lambda prior, members: oracle.distances(prior.points[list(members)], prior.points).min(axis=0)
+    targets = np.asarray(targets, dtype=float)
+    targets = targets.reshape(-1, targets.shape[-1] if targets.ndim == 2 else 2)
+    column = {tuple(float(v) for v in p): i for i, p in enumerate(targets)}
+    fields: dict[tuple[float, ...], np.ndarray] = {}
 
     def route(prior: Poses, members: tuple[int, ...]) -> np.ndarray:
-        xy = np.asarray(prior.xy, dtype=float).reshape(-1, 2)
-        cols = [column.get((float(x), float(y))) for x, y in xy]
+        pts = prior.points
+        cols = [column.get(tuple(float(v) for v in p)) if len(p) == targets.shape[1] else None for p in pts]
         if any(c is None for c in cols):
-            return oracle.distances(xy[list(members)], xy).min(axis=0)
+            return oracle.distances(pts[list(members)], pts).min(axis=0)
         rows = []
         for m in members:
-            key = (float(xy[m, 0]), float(xy[m, 1]))
+            key = tuple(float(v) for v in pts[m])
             if key not in fields:
-                fields[key] = oracle.distances(xy[m:m + 1], targets)[0]
+                fields[key] = oracle.distances(pts[m:m + 1], targets)[0]
             rows.append(fields[key][cols])
         return np.min(rows, axis=0)
 
@@ -66,12 +68,13 @@ def oracle_route(oracle, targets: np.ndarray | None = None) -> RouteFn:
 
 def travelled_route(case: Case, travelled: Mapping[str, np.ndarray]) -> RouteFn:
     """route(prior poses, members) for real data (`mining.travel_route`): |Δs| within the map or within
-    the intermediate stretch, the straight line between them; `travelled` is each traversal's `s`."""
+    the intermediate stretch, the straight line between them (3D where the poses carry z); `travelled`
+    is each traversal's `s`."""
     s = np.r_[np.asarray(travelled[case.map.traversal], float)[list(case.map.frames)],
               np.asarray(travelled[case.intermediate.traversal], float)[list(case.intermediate.frames)]
               if case.intermediate.frames else np.zeros(0)]
     segment = np.r_[np.zeros(len(case.map.frames)), np.ones(len(case.intermediate.frames))]
-    return lambda prior, members: travel_route(s, prior.xy, segment)[:, list(members)].min(axis=1)
+    return lambda prior, members: travel_route(s, prior.xy, segment, prior.z)[:, list(members)].min(axis=1)
 
 
 def rederive(case: Case, poses: Mapping[str, Poses], descriptors: Mapping[str, np.ndarray],

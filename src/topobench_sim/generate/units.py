@@ -33,10 +33,12 @@ class RenderUnit:
 
 
 def variant_recipe(scene: SceneRecipe, world_seed: int, fidelity_mode: str) -> SceneRecipe:
-    """A world variant: another seed, and twins as they are, all exact ('raise') or half as faithful ('lower')."""
+    """A world variant: another seed, and twins (and the storeys above the ground floor, copies of it)
+    as they are, all exact ('raise') or half as faithful ('lower')."""
     def fid(f: float) -> float:
         return 1.0 if fidelity_mode == "raise" else max(0.0, f - 0.5) if fidelity_mode == "lower" else f
-    return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins))
+    return replace(scene, seed=world_seed, twins=tuple(TwinSpec(t.source, t.target, fid(t.fidelity)) for t in scene.twins),
+                   storey_fidelity=tuple(fid(f) for f in scene.storey_fidelity))
 
 
 WORLD_SEED_STRIDE = 100003  # world k of a scene; far from the round (101 r) and training offsets
@@ -50,7 +52,8 @@ def environment(scene: SceneRecipe, r: int, k: int, fidelity_mode: str) -> tuple
 
 
 def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple[str, ...]:
-    """Visit every region in `regions` once, always going to the nearest unvisited one next."""
+    """Visit every region in `regions` once, always going to the nearest unvisited one next (one
+    storey; a building's tours are routes/storeys.py `storey_tour`)."""
     centres = np.array([world.plan.region(r).center for r in regions])
     dist = oracle.distances(centres)
     order = [regions.index(start)]
@@ -66,8 +69,9 @@ def tour(world, oracle: GeodesicOracle, regions: list[str], start: str) -> tuple
 
 
 def unit_route(world, unit: RenderUnit):
-    """The route a unit renders in its world: keyframed along the planned line every `spacing` metres
-    (a mapping tour), or driven by the unit's motion (a test tour)."""
+    """The route a unit renders in its (one-storey) world: keyframed along the planned line every
+    `spacing` metres (a mapping tour), or driven by the unit's motion (a test tour). A building's is
+    routes/storeys.py `plan_storey_route`, with the same motion."""
     from topobench_sim.routes import RouteSpec, plan_route
     from topobench_sim.routes.motion import drive_route
 
@@ -83,10 +87,21 @@ def run_unit(unit: RenderUnit) -> str:
     out = Path(unit.out)
     if (out / "frames.csv").is_file():
         return str(out)
-    world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
-    route = unit_route(world, unit)
+    recipe = variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode)
     sensor_seed = zlib.crc32(f"{unit.world_seed}/{unit.route_seed}/{unit.condition_seed}".encode())
-    write_rendered_traversal(world, route, unit.condition.condition(unit.condition_seed), out, seed=sensor_seed)
+    condition = unit.condition.condition(unit.condition_seed)
+    if recipe.storeys > 1:  # through the building's floors, riding its lift
+        from topobench_sim.render.storeys import write_storey_traversal
+        from topobench_sim.routes import RouteSpec
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        spec = RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed)
+        write_storey_traversal(building, plan_storey_route(building, spec, unit.motion), condition, out, seed=sensor_seed)
+        return str(out)
+    world = build_world(recipe)
+    write_rendered_traversal(world, unit_route(world, unit), condition, out, seed=sensor_seed)
     return str(out)
 
 

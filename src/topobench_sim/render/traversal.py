@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-import cv2
 import numpy as np
 
-from topobench_sim.version import __version__
 from topobench_sim.extras import require
-from topobench_sim.io.atomic import staged_dir
-from topobench_sim.io.traversal import write_traversal
-from topobench_sim.records import Frame, Traversal, TraversalMeta
+from topobench_sim.records import Frame
 from topobench_sim.render.backends import get_renderer
-from topobench_sim.render.base import camera_model
+from topobench_sim.render.base import camera_description, camera_model, camera_poses  # noqa: F401 (re-exported)
+from topobench_sim.render.writing import write_frames
 from topobench_sim.routes.plan import Route
 from topobench_sim.world.build import World
 from topobench_sim.world.conditions import Condition
@@ -48,10 +44,7 @@ def render_route(world: World, route: Route, condition: Condition, backend: str 
             images.append(sensor.process(img, i, step, dt))
         bar.update(min(chunk, len(poses) - start))
     bar.close()
-    camera = sensor.describe()
-    if route.pitch:
-        camera["pitch_deg"] = round(math.degrees(route.pitch), 6)  # the test platform's camera looks up or down
-    return images, camera
+    return images, camera_description(sensor, route)
 
 
 def timestamps(route: Route) -> np.ndarray:
@@ -70,15 +63,6 @@ def route_frames(route: Route, height_m: float) -> tuple[Frame, ...]:
                        yaw=round(float(route.yaw[i]), 6), s=round(float(route.s[i]), 6)) for i in range(len(route.xy)))
 
 
-def camera_poses(route: Route, height_m: float) -> np.ndarray:
-    """The renderer's poses of a route's keyframes: (n, 4) x, y, z, yaw at the route's camera height
-    (the scene camera's where the route has none), and a fifth column, pitch, where the route's camera
-    is pitched."""
-    z = height_m if route.height is None else route.height
-    poses = np.column_stack([route.xy, np.full(len(route.xy), z), route.yaw])
-    return poses if not route.pitch else np.column_stack([poses, np.full(len(poses), route.pitch)])
-
-
 def write_rendered_traversal(world: World, route: Route, condition: Condition, out: Path, *, name: str | None = None,
                              backend: str = "pyrender", seed: int = 0, force: bool = False,
                              progress: bool = False) -> Path:
@@ -88,32 +72,30 @@ def write_rendered_traversal(world: World, route: Route, condition: Condition, o
     images, camera = render_route(world, route, condition, backend, progress, seed=seed)
     cam = camera_model(world.recipe.camera)
     frames = route_frames(route, cam.height_m)
-    from topobench_sim.world.attribution import credits_json, world_credits
-
-    credits = tuple(credits_json(world_credits(world)))
-    licence = "CC0-1.0" if not credits else \
-        "CC-BY-3.0: renders of Sweet Home 3D models and textures (see attribution)"
-    meta = TraversalMeta(env=world.recipe.name, condition=condition.name, intrinsics=cam.intrinsics,
-                         source=f"topobench-sim {__version__} ({backend}), recipe {world.recipe.name} seed {world.recipe.seed}",
-                         licence=licence, camera=camera, attribution=credits)
-    with staged_dir(out, force) as tmp:
-        (tmp / "images").mkdir()
-        for fr, img in zip(frames, images):
-            ok, png = cv2.imencode(".png", img[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 3])
-            (tmp / fr.image).write_bytes(png.tobytes())
-        write_traversal(Traversal(name or out.name, meta, frames), tmp)
-    return out
+    return write_frames(out, [world], frames, images, camera, condition, backend, name, force)
 
 
 def render_traversal(recipe_path: Path, spec, condition: Condition, out: Path, *, backend: str = "pyrender",
                      force: bool = False, progress: bool = True, motion=None) -> Route:
-    """`topobench world render`: build the recipe's world, plan the route — or drive it as a test robot
-    would, given a `motion` (routes/motion.py TestMotion) — and write the traversal; returns the route."""
+    """`topobench world render`: build the recipe's world (a building, for several storeys), plan the
+    route — or drive it as a test robot would, given a `motion` (routes/motion.py TestMotion) — and
+    write the traversal; returns the route (its planar keyframes)."""
     from topobench_sim.routes.motion import drive_route
     from topobench_sim.routes.plan import plan_route
     from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
-    world = build_world(load_recipe(recipe_path))
+    recipe = load_recipe(recipe_path)
+    if recipe.storeys > 1:  # waypoints s<k>/<region>: through the building's floors, riding its lift
+        from topobench_sim.render.storeys import write_storey_traversal
+        from topobench_sim.routes.storeys import plan_storey_route
+        from topobench_sim.world.storeys import build_building
+
+        building = build_building(recipe)
+        sroute = plan_storey_route(building, spec, motion)
+        write_storey_traversal(building, sroute, condition, out, backend=backend, seed=spec.seed, force=force,
+                               progress=progress)
+        return sroute.route
+    world = build_world(recipe)
     oracle = GeodesicOracle(world.free)
     route = plan_route(world, oracle, spec) if motion is None else drive_route(world, oracle, spec, motion)
     write_rendered_traversal(world, route, condition, out, backend=backend, seed=spec.seed, force=force,

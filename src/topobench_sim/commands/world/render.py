@@ -14,7 +14,8 @@ EXAMPLES = ("topobench world render corridor-rooms --route room-0,corridor-1,roo
             "--out out/trav/corridor-dusk",
             "topobench world render corridor-long --route room-0,corridor-3 --condition night --people 3 --out out/trav/night",
             "topobench world render corridor-rooms --route room-0,corridor-0,corridor-3,room-7 --test-motion --seed 2 "
-            "--out out/trav/test-robot")
+            "--out out/trav/test-robot",
+            "topobench world render office-storeys --route s0/room-0,s0/core,s1/core,s1/room-0 --out out/trav/floors")
 PARENTS = (FORCE, QUIET)
 
 
