@@ -80,11 +80,16 @@ def nearest_first(world, oracle: GeodesicOracle, start: int) -> tuple[str, ...]:
     return tuple(regions[i].id for i in order)
 
 
+# The scenes rendered: those shipped when the grid of docs/vpr.md was measured (a scene shipped since,
+# such as office-storeys, would change every rendered figure; add it here and measure again).
+SCENES = ("apartment", "corridor-long", "corridor-rooms", "office-cubicles", "tiny-corridor")
+
+
 def render_worlds(work: Path, offset: int, tours: tuple[Tour, ...] = TOURS) -> list[Path]:
-    """Render every shipped scene at seed + offset under each tour's condition, unless already on
-    disk; the traversal folders."""
+    """Render each of SCENES at seed + offset under each tour's condition, unless already on disk;
+    the traversal folders."""
     dirs = []
-    for path in sorted((ROOT / "scenes").glob("*.yaml")):
+    for path in (ROOT / "scenes" / f"{name}.yaml" for name in SCENES):
         scene = load_recipe(path)
         world = None
         for t in tours:

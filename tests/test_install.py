@@ -33,7 +33,7 @@ def wheel(tmp_path_factory) -> Path:
 def test_a_core_install_scores_and_evaluates_from_outside_the_checkout(wheel, tmp_path):
     venv = tmp_path / "core"
     assert sh(sys.executable, "-m", "venv", venv).returncode == 0
-    r = sh(venv / "bin" / "pip", "install", "-q", "--disable-pip-version-check", wheel)
+    r = sh(venv / "bin" / "pip", "install", "-q", "--no-compile", "--disable-pip-version-check", wheel)
     assert r.returncode == 0, r.stderr
     installed = sh(venv / "bin" / "pip", "list", "--format=freeze").stdout.lower()
     for extra_only in ("pyrender", "trimesh", "rerun-sdk", "rosbags", "ray"):
@@ -62,7 +62,8 @@ def test_with_every_extra_the_wheel_generates_a_shipped_recipe_by_name(wheel, tm
     # has (a path entry, not its .pth files: the checkout's editable install stays out of reach).
     venv = tmp_path / "all"
     assert sh(sys.executable, "-m", "venv", venv).returncode == 0
-    assert sh(venv / "bin" / "pip", "install", "-q", "--no-deps", "--disable-pip-version-check", wheel).returncode == 0
+    assert sh(venv / "bin" / "pip", "install", "-q", "--no-deps", "--no-compile", "--disable-pip-version-check",
+              wheel).returncode == 0
     site = Path(sh(venv / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_path('purelib'))").stdout.strip())
     (site / "zz-extras.pth").write_text(sysconfig.get_path("purelib") + "\n")
     where = sh(venv / "bin" / "python", "-c", "import topobench_sim; print(topobench_sim.__file__)").stdout

@@ -1,5 +1,5 @@
-"""The real Milford 2013 corridor pair (tests/data/corridor): the copy is whole, and the default
-model and whitening behave on it as docs/vpr.md reports."""
+"""The real Milford 2013 corridor pair (tests/data/corridor): the copy is whole, and EfficientNet-Lite0
+and its whitening behave on it as docs/vpr.md reports."""
 
 from pathlib import Path
 
@@ -37,7 +37,7 @@ def _recall(query: np.ndarray, ref: np.ndarray, tol: int) -> float:
     return float(np.mean(np.abs(np.argmax(query @ ref.T, axis=1) - np.arange(len(query))) <= tol))
 
 
-def test_default_model_recognises_the_real_corridor(lite0_corridor):
+def test_lite0_recognises_the_real_corridor_at_half_the_queries(lite0_corridor):
     # Measured 0.50 (±1) and 0.68 (±2) raw (benchmarks/vpr_quality.py); chance is about 3/111 and 5/111.
     ref, query = lite0_corridor
     assert _recall(query, ref, 1) >= 0.4 and _recall(query, ref, 2) >= 0.5

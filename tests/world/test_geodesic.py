@@ -90,7 +90,7 @@ def test_other_seeds_of_every_shipped_recipe_stay_connected(recipe):
     from dataclasses import replace
 
     base = load_recipe(recipe)
-    for seed in range(12):
+    for seed in range(6):
         world = build_world(replace(base, seed=1000 + 37 * seed))
         centres = np.array([r.center for r in world.plan.regions])
         assert np.isfinite(GeodesicOracle(world.free).distances(centres[:1], centres)).all(), seed

@@ -78,8 +78,8 @@ BUILTINS: dict[str, ModelSpec] = {s.name: s for s in (
               "ImageNet EfficientNet-Lite1, GeM + L2, 1280-D (weights from PyPI)", "Apache-2.0"),
     ModelSpec("effnet-lite2-gem", _effnet_lite_gem("lite2"),
               "ImageNet EfficientNet-Lite2, GeM + L2, 1280-D (weights from PyPI)", "Apache-2.0"),
-    ModelSpec("dinov2s-b6-vlad", _dinov2s_vlad("dinov2s-b6-vlad", 6, (126, 168), 16),
-              "AnyLoc on DINOv2 ViT-S/14: VLAD (k = 16) over block 6's value facets at 126×168, the vocabulary "
+    ModelSpec("dinov2s-b6-vlad", _dinov2s_vlad("dinov2s-b6-vlad", 6, (140, 182), 16),
+              "AnyLoc on DINOv2 ViT-S/14: VLAD (k = 16) over block 6's value facets at 140×182, the vocabulary "
               "fitted per split (default typing model)", "MIT"),
     ModelSpec("dinov2s-b7-vlad", _dinov2s_vlad("dinov2s-b7-vlad", 7, (126, 168), 32),
               "AnyLoc on DINOv2 ViT-S/14: VLAD (k = 32) over block 7's value facets at 126×168, the vocabulary "
