@@ -8,9 +8,10 @@ worlds (what the generator does), the latter applied to the real corridor too.
 
 Run: .venv/bin/python benchmarks/vpr_quality.py [--work out/vpr-quality] [--models a,b,…]
      [--blocks 5,6,7,8,9] [--ks 16,32,64] [--sizes 168x224,224x224] [--seeds 0,1,2]
+The shipped choice (docs/vpr.md): --blocks 6,7 --ks 16,32 --sizes 126x168,140x182 --seeds 0.
 Renders and the EfficientNet descriptors are cached in --work; the DINOv2 value facets of every asked
 block are computed in one pass per input size (one graph with one output per block).
-The training worlds are the shipped scenes at seed + 10007 (as generation uses), toured by day,
+The training worlds are the scenes in SCENES at seed + 10007 (as generation uses), toured by day,
 at dusk and at night; a second set at seed + 20014 (day and night) is held out: nothing but the
 "map" vocabularies (fitted on its day tours) is fitted on it.
 """
@@ -432,7 +433,8 @@ def main() -> None:
     ap.add_argument("--ks", default="16,32,64", help="vocabulary sizes")
     ap.add_argument("--sizes", default="168x224", help="input sizes HxW (multiples of 14)")
     ap.add_argument("--seeds", default="0,1,2", help="k-means++ seeds each VLAD figure is averaged over")
-    ap.add_argument("--typing", default="vlad b6 168x224 k16", help="the VLAD row the agreement is taken against")
+    ap.add_argument("--typing", default="vlad b6 140x182 k16", help="the VLAD row the agreement is taken against "
+                    "(the shipped typing model's)")
     ap.add_argument("--cost", default="effnet-lite0-gem,dinov2s-b6-vlad,dinov2s-b7-vlad", help="registered models whose cost is measured")
     args = ap.parse_args()
     t0 = time.perf_counter()

@@ -16,7 +16,7 @@ EXAMPLES = ("topobench generate demo --out out/demo/split --jobs 2",
             "topobench generate demo --match out/my-robot-split --out out/demo-matched --jobs 2")
 DESCRIPTION = ("Render the worlds a generator recipe names (mapping tours that never enter each scene's\n"
                "unmapped wing, test tours that do), judge every candidate test window with the typing\n"
-               "model (whitened on training worlds), keep those in the requested bands for validation\n"
+               "model (its vocabulary fitted on training worlds), keep those in the requested bands for validation\n"
                "and test roles that never share a place, and adjust twin fidelity in further rounds\n"
                "until the counts are filled. An interrupted run resumes when started again.\n"
                "--match SPLIT calibrates the split to a reference (say, mined from your robot's traversals):\n"
