@@ -84,3 +84,15 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
     stats = run("stats", corridor / "split").stdout
     assert "## Roles" in stats and "| corridor-ref-mined | val |" in stats
 
+
+
+def test_mining_with_a_given_vocabulary_types_the_same_cases(corridor, tmp_path):
+    # The vocabulary the split fitted on its map, given back to `mine`: stored in the new split, the same
+    # model id and the same cases (what a user does who fits one vocabulary for all of a robot's runs).
+    split = read_split(corridor / "split")
+    (vocab,) = (corridor / "split" / "vocabulary").glob("*.npz")
+    run("mine", corridor / "corridor-ref", corridor / "corridor-query", "--vocabulary", vocab, "--out",
+        tmp_path / "again", "--quiet")
+    again = read_split(tmp_path / "again")
+    assert (tmp_path / "again" / "vocabulary" / vocab.name).read_bytes() == vocab.read_bytes()
+    assert again.params.model == split.params.model and again.cases == split.cases

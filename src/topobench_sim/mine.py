@@ -143,7 +143,9 @@ def mine(map_dir: Path, test_dirs: Sequence[Path], out: Path, *, model: str = DE
         given = _given_fit(base, whitening, vocabulary)
         if given is not None:
             wm = load_fitted(base, given)
-            shutil.copyfile(given, fit_path(tmp, base))
+            stored = fit_path(tmp, base)
+            stored.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(given, stored)
         else:  # no held-out training traversals given: fit on the map (the paper's fallback for real data)
             wm = fitted_model(base, [tmp / "traversals" / names[0]], tmp, progress=progress)
         desc = {t.name: embed_traversal(wm, tmp / "traversals" / t.name, progress=progress) for t in travs}

@@ -23,7 +23,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--whitening", type=Path, default=None, help="whitening .npz from `topobench vpr whiten`")
     p.add_argument("--vocabulary", type=Path, default=None, help="a VLAD model's vocabulary .npz from "
                    "`topobench vpr vocabulary`")
-    p.add_argument("--batch", type=int, default=8, help="images per inference batch (8: the DINOv2 VLAD models reach 43 img/s on 2 cores, benchmarks/vpr.py)")
+    p.add_argument("--batch", type=int, default=8, help="images per inference batch (8: the typing model reaches 40 img/s on 2 cores, benchmarks/vpr.py)")
 
 
 def run(args: argparse.Namespace) -> int:
