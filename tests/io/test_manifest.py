@@ -178,7 +178,22 @@ def test_a_changed_factor_is_named_against_the_pin(tmp_path):
     assert f"different: {cases[1]['id']} viewpoint_gap.lateral_m 0.0 → 0.25" in r.stdout
 
 
-def test_the_shipped_pin_of_schema_2_is_read():
-    pin = read_pin(Path(__file__).resolve().parents[2] / "generators" / "topobench-sim.manifest.json")
-    assert pin.version == 2 and pin.equivalence is not None and len(pin.equivalence["cases"]) == 629
+def test_the_shipped_pin_is_read_and_a_schema_2_pin_too(tmp_path):
+    import json
+    import shutil
+
+    shipped = Path(__file__).resolve().parents[2] / "generators" / "topobench-sim.manifest.json"
+    pin = read_pin(shipped)
+    assert pin.version == 3 and pin.equivalence is not None and len(pin.equivalence["cases"]) == 629
+    assert all(r["factors"] is not None for r in pin.equivalence["cases"].values())
+    # The same pin as schema 2 wrote it (before the difficulty factors): read, with no factors.
+    doc = json.loads(shipped.read_text())
+    doc["schema_version"] = 2
+    for r in doc["cases"].values():
+        del r["factors"]
+    old = tmp_path / "old.manifest.json"
+    old.write_text(json.dumps(doc))
+    shutil.copyfile(shipped.with_suffix(".npz"), old.with_suffix(".npz"))
+    pin = read_pin(old)
+    assert pin.version == 2 and len(pin.equivalence["cases"]) == 629
     assert all("factors" not in r for r in pin.equivalence["cases"].values())
