@@ -32,6 +32,7 @@ from topobench_sim.errors import InputError
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.render.traversal import write_rendered_traversal
 from topobench_sim.routes import RouteSpec, plan_route
+from topobench_sim.routes.plan import nearest_first
 from topobench_sim.vpr import fit_whitening, get_model
 from topobench_sim.vpr.agreement import agreement_from_scores
 from topobench_sim.vpr.cache import embed_traversal
@@ -66,21 +67,6 @@ TOURS = (Tour("day", Condition("day"), 0.75, False, 1),
          Tour("night", Condition("night", moved=0.2, clutter=4), 0.6, True, 3))
 
 
-def nearest_first(world, oracle: GeodesicOracle, start: int) -> tuple[str, ...]:
-    """Region ids in visiting order: from `start`, always on to the geodesically nearest unvisited
-    region (unreachable ones are left out)."""
-    regions = list(world.plan.regions)
-    dist = oracle.distances(np.array([r.center for r in regions]))
-    order, left = [start % len(regions)], set(range(len(regions))) - {start % len(regions)}
-    while left:
-        nxt = min(left, key=lambda j: (dist[order[-1], j], j))
-        if not np.isfinite(dist[order[-1], nxt]):
-            break
-        order.append(nxt)
-        left.remove(nxt)
-    return tuple(regions[i].id for i in order)
-
-
 # The scenes rendered: those shipped when the grid of docs/vpr.md was measured (a scene shipped since,
 # such as office-storeys, would change every rendered figure; add it here and measure again).
 SCENES = ("apartment", "corridor-long", "corridor-rooms", "office-cubicles", "tiny-corridor")
@@ -101,7 +87,8 @@ def render_worlds(work: Path, offset: int, tours: tuple[Tour, ...] = TOURS) -> l
             if world is None:
                 world = build_world(replace(scene, seed=scene.seed + offset))
                 oracle = GeodesicOracle(world.free)
-            route = plan_route(world, oracle, RouteSpec(nearest_first(world, oracle, -1 if t.reverse else 0),
+                ids = [r.id for r in world.plan.regions]
+            route = plan_route(world, oracle, RouteSpec(tuple(nearest_first(world, ids, ids[-1 if t.reverse else 0])),
                                                         t.spacing, seed=offset + t.route_seed))
             write_rendered_traversal(world, route, replace(t.condition, seed=offset + t.route_seed), out,
                                      seed=offset + t.route_seed)

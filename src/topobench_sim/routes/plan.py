@@ -160,3 +160,20 @@ def noisy_step(p_xy, p_yaw: float, c_xy, c_yaw: float, noise: OdometryNoise, see
     k = 1.0 + bias.scale
     return (k * dx + st * float(z[0]), k * dy + st * float(z[1]),
             (1.0 + bias.turn_scale) * dyaw + bias.yaw_per_m * dist + sr * float(z[2]))
+
+
+def nearest_first(world, regions: Sequence[str], start: str) -> list[str]:
+    """Regions of one floor in nearest-neighbour order from `start` (route distances on its floor, ties
+    to the earlier region; one unreachable from the last ends the order): how tours visit regions."""
+    regions = list(regions)
+    centres = np.array([world.plan.region(r).center for r in regions])
+    dist = GeodesicOracle(world.free).distances(centres)
+    order = [regions.index(start)]
+    left = set(range(len(regions))) - set(order)
+    while left:
+        nxt = min(left, key=lambda j: (dist[order[-1], j], j))
+        if not math.isfinite(dist[order[-1], nxt]):
+            break
+        order.append(nxt)
+        left.remove(nxt)
+    return [regions[i] for i in order]

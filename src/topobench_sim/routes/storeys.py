@@ -24,7 +24,7 @@ import numpy as np
 
 from topobench_sim.errors import InputError
 from topobench_sim.routes.motion import MOTION_SEED_TAG, TRACE_EVERY, TestMotion, drive
-from topobench_sim.routes.plan import Route, RouteSpec, plan_route, planned_path, regions_of
+from topobench_sim.routes.plan import Route, RouteSpec, nearest_first, plan_route, planned_path, regions_of
 from topobench_sim.world.core import DOOR_TIME, LIFT_ID, LIFT_SPEED, storey_id
 from topobench_sim.world.geodesic import GeodesicOracle
 
@@ -201,7 +201,7 @@ def storey_tour(building, regions: list[str], start: str) -> tuple[str, ...]:
         world = building.storeys[k]
         local = [building.locate(r)[1] for r in todo]
         here = start if k == first else min(todo, key=lambda r: _to_lift(building, r))
-        visited = _nearest_first(world, local, building.locate(here)[1])
+        visited = nearest_first(world, local, building.locate(here)[1])
         out += [todo[local.index(v)] for v in visited]
     return tuple(out)
 
@@ -212,16 +212,3 @@ def _to_lift(building, region: str) -> tuple[float, str]:
     return float(np.hypot(*(xy - building.lift_xy()))), region
 
 
-def _nearest_first(world, regions: list[str], start: str) -> list[str]:
-    """Regions of one storey in nearest-neighbour order from `start` (route distances on its floor)."""
-    centres = np.array([world.plan.region(r).center for r in regions])
-    dist = GeodesicOracle(world.free).distances(centres)
-    order = [regions.index(start)]
-    left = set(range(len(regions))) - set(order)
-    while left:
-        nxt = min(left, key=lambda j: (dist[order[-1], j], j))
-        if not math.isfinite(dist[order[-1], nxt]):
-            break
-        order.append(nxt)
-        left.remove(nxt)
-    return [regions[i] for i in order]
