@@ -1,11 +1,15 @@
 # The full synthetic benchmark: 629 cases in the proportions of the paper's Table II
-# (51 A+P, 384 P.O., 194 A.O.) from 28 worlds a round (four scenes, seven world seeds each; the
-# shipped run takes three rounds), both variants, three test conditions cycled over the worlds.
+# (51 A+P, 384 P.O., 194 A.O.) from 35 worlds a round (five scenes, seven world seeds each; later
+# rounds only as many as the quotas still open need), both variants, three test conditions cycled
+# over the worlds. Test tours are driven as a second robot would (test_motion: off the map's line,
+# at another speed, looking around; docs/generation.md says where each value comes from), and
+# office-storeys' unmapped wing is a whole identical floor (the robot took the lift to the wrong one).
 #   topobench generate topobench-sim --out SPLIT --jobs 2
 # Measured run time and the manifest to verify against: docs/results.md.
 name: topobench-sim
 seed: 2026
-scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml, scenes/corridor-long.yaml]
+scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml, scenes/corridor-long.yaml,
+         scenes/office-storeys.yaml]
 worlds: 7
 model: dinov2s-b6-vlad
 whitening_dim: 64
@@ -22,3 +26,4 @@ test_conditions:
 variants: [loop, kidnapped]
 val_share: 0.2
 max_rounds: 4
+test_motion: {}

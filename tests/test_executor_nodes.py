@@ -117,12 +117,13 @@ def test_a_cluster_that_is_gone_ends_the_run_with_one_line(local_split, clusters
 
     # Ray ends a driver whose head is away for gcs_rpc_server_reconnect_timeout_s (60 s unless set); the
     # executor stops at half of it, which leaves Ray's disconnect (about 6 s here) time to finish.
+    # 20 s here: the test waits 10 s.
     r = drive(["generate", recipe, "--out", tmp_path / "split", "--executor", "ray", "--quiet"], tmp_path,
-              {**cluster.env, "RAY_gcs_rpc_server_reconnect_timeout_s": "30"}, watch)
+              {**cluster.env, "RAY_gcs_rpc_server_reconnect_timeout_s": "20"}, watch)
     assert killed_at
     assert r.returncode == 2, r.stderr
     error = [line for line in r.stderr.splitlines() if line.startswith("topobench:")]
-    assert error == [f"topobench: error: Ray cluster {cluster.address}: its head has not answered for 15 s "
+    assert error == [f"topobench: error: Ray cluster {cluster.address}: its head has not answered for 10 s "
                      "(start the cluster again and run the same command: generate resumes where it stopped)"]
-    assert time.time() - killed_at[0] < 60  # Ray itself would have ended it at 30 s, with exit code 1
+    assert time.time() - killed_at[0] < 60  # Ray itself would have ended it at 20 s, with exit code 1
     assert not (tmp_path / "split" / "split.json").exists()

@@ -30,12 +30,13 @@ def _longest_run(mask: np.ndarray) -> int:
 def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_path):
     recipe = load_generator(path)
     scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
-    plans, units, _ = _round_plans(recipe, scenes, 0, "as-is", tmp_path)
-    assert len(units) == 2 * len(plans) == 2 * recipe.worlds * len(scenes)
-    # The first two worlds of each scene (the full benchmark has seven): each scene's wing and tours are
-    # its own, its world seeds only move furniture (tests/world/test_geodesic.py builds other seeds).
-    first = [i for i, p in enumerate(plans) if sum(q.scene == p.scene for q in plans[:i]) < 2]
-    for plan, map_unit, test_unit in ((plans[i], units[2 * i], units[2 * i + 1]) for i in first):
+    # The first two worlds of each scene (the full benchmark has seven; a round numbers its worlds the
+    # same however many it has): each scene's wing and tours are its own, its world seeds only move
+    # furniture (tests/world/test_geodesic.py builds other seeds).
+    n = min(2, recipe.worlds)
+    plans, units, _ = _round_plans(recipe, scenes, 0, "as-is", tmp_path, n)
+    assert len(units) == 2 * len(plans) == 2 * n * len(scenes)
+    for plan, map_unit, test_unit in zip(plans, units[::2], units[1::2]):
         world = build_world(variant_recipe(load_recipe(Path(map_unit.scene)), map_unit.world_seed, map_unit.fidelity_mode))
         wing = set(world.unmapped_regions())
         assert wing and not wing & set(map_unit.waypoints), plan.env

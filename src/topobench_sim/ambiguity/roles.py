@@ -23,14 +23,17 @@ def _rng(seed: int, key: str) -> np.random.Generator:
     return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(key.encode())])
 
 
-def environment_roles(groups: dict[str, Sequence[str]], share: float, seed: int) -> dict[str, str]:
+def environment_roles(groups: dict[str, Sequence[str]], share: float, seed: int,
+                      n_val: int | None = None) -> dict[str, str]:
     """'val' or 'test' per environment: within each group (a scene), round(share·n) environments, at
-    least one when the group has two or more, chosen by a seeded shuffle of the sorted names."""
+    least one when the group has two or more (or `n_val` of them: an aimed generation round), chosen
+    by a seeded shuffle of the sorted names."""
     roles: dict[str, str] = {}
+    fixed = n_val
     for key in sorted(groups):
         names = sorted(groups[key])
-        n_val = math.floor(share * len(names) + 0.5)
-        if len(names) >= 2 and share > 0:
+        n_val = math.floor(share * len(names) + 0.5) if fixed is None else min(fixed, len(names))
+        if fixed is None and len(names) >= 2 and share > 0:
             n_val = max(1, n_val)
         chosen = {names[i] for i in _rng(seed, key).permutation(len(names))[:n_val]}
         roles.update({n: ("val" if n in chosen else "test") for n in names})

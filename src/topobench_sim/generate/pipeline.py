@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import shutil
 from collections import Counter
 from dataclasses import dataclass, field, replace
@@ -208,14 +209,76 @@ def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
             lambda todo, start: storey_tour(building, todo, start))
 
 
-def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
-    """The worlds of round r: for each, a mapping tour of the mapped part and a test tour of 60% of the
+AIM_MARGIN = 1.5  # worlds for 1.5× the predicted shortfall: a round too small costs a whole extra round
+
+
+@dataclass(frozen=True)
+class Aim:
+    """A round's size: validation and test worlds per scene (roles per environment), and the cases of each
+    type they are predicted to keep (None: no prediction, the recipe's full round with its share)."""
+
+    val: int
+    test: int
+    predicted: dict[str, int] | None = None
+
+    @property
+    def worlds(self) -> int:
+        return self.val + self.test
+
+
+def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str, scenes: int, most: int) -> Aim | None:
+    """Validation and test worlds per scene for the next round, and what they are predicted to keep.
+
+    The yield of an open (type, role) quota is what the latest earlier round of the same twin mode (else
+    any earlier round) kept of it per world of that role — a lower bound where the quota capped it. Each
+    role gets the fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas, at most
+    `most` worlds per scene together (the test role keeping one while it has an open quota). None (the
+    recipe's full round) when a quota is open that no earlier round kept any of."""
+    need = {"val": 0, "test": 0}
+    yields: dict[tuple[str, str], float] = {}
+    for (t, role), n in short.items():
+        if n <= 0:
+            continue
+        past = [r for r in rounds if r["kept_by_role"][role].get(t, 0) > 0 and r["worlds_by_role"][role] > 0]
+        if not past:
+            return None
+        r = ([x for x in past if x["twins"] == mode] or past)[-1]
+        yields[(t, role)] = r["kept_by_role"][role][t] / r["worlds_by_role"][role]
+        need[role] = max(need[role], math.ceil(AIM_MARGIN * n / (yields[(t, role)] * scenes)))
+    if not yields:
+        return None
+    val = min(need["val"], most - (1 if need["test"] else 0))
+    test = min(need["test"], most - val)
+    predicted: dict[str, int] = {}
+    for (t, role), y in yields.items():
+        worlds = scenes * (val if role == "val" else test)
+        predicted[t] = predicted.get(t, 0) + min(short[(t, role)], int(y * worlds))
+    return Aim(val, test, predicted)
+
+
+def _worlds_by_role(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Aim | None) -> dict[str, int]:
+    """How many of the round's worlds are validation and test worlds."""
+    groups: dict[str, list[str]] = {}
+    for p in plans:
+        groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
+    roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
+    return {role: sum(v == role for v in roles.values()) for role in ROLES}
+
+
+def _frames(units: list[RenderUnit]) -> int:
+    """Frames the round's traversals hold (rendered now or reused from a resumed run)."""
+    return sum(len(read_frames(Path(u.out) / "frames.csv")) for u in units)
+
+
+def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path,
+                 worlds: int | None = None) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
+    """The worlds of round r (`worlds` per scene, the recipe's by default): for each, a mapping tour of the mapped part and a test tour of 60% of the
     mapped regions and every unmapped one, under the round's test condition, driven as the recipe's
     `test_motion` says (as the map, along the planned line, without one); in a building whose unmapped
     wing is another storey, the test tour rides the lift to it."""
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
-    for (path, scene), k in ((s, k) for s in scenes for k in range(recipe.worlds)):
+    for (path, scene), k in ((s, k) for s in scenes for k in range(worlds or recipe.worlds)):
         env, wrecipe = environment(scene, r, k, mode)
         wseed = wrecipe.seed
         regions, wing, grid, tour_of = _world_tours(wrecipe, platform_cameras(recipe.test_motion))
@@ -237,8 +300,9 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path) 
 
 
 def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, pool: Pool, r: int,
-                 progress: bool) -> list[Chosen]:
-    """Judge every window of the round's environments; the eligible ones (typed, in band, one role)."""
+                 progress: bool, aim: Aim | None = None) -> list[Chosen]:
+    """Judge every window of the round's environments (`aim.val` of each scene's validation worlds, when
+    aimed); the eligible ones (typed, in band, one role)."""
     from topobench_sim.vpr.cache import embed_traversal
 
     env_roles = None
@@ -246,7 +310,7 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
         groups: dict[str, list[str]] = {}
         for p in plans:
             groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
-        env_roles = environment_roles(groups, recipe.val_share, recipe.seed)
+        env_roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
     found = []
     for p in plans:
@@ -318,15 +382,26 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # faithful ones make P.O. cases.
         need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
         mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
-        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out)
+        # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
+        # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
+        env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
+        aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
+                          recipe.worlds) if env_roles and pool.rounds else None
+        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None)
         run_units(units, executor, progress, f"render round {r}")
         judged_before = sum(pool.windows.values())
-        found = _judge_round(recipe, plans, model, out, pool, r, progress)
-        before = {t: pool.count(t) for t in CASE_TYPES}
+        found = _judge_round(recipe, plans, model, out, pool, r, progress, aim)
+        before = {k: pool.count(*k) for k in want}
         _select(pool, found, recipe, want)
-        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans), "conditions": sorted(set(lightings)),
+        by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
+        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans),
+                            "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else
+                            {"val": 0, "test": 0},
+                            "conditions": sorted(set(lightings)),
                             "candidates": sum(pool.windows.values()) - judged_before, "in_band": len(found),
-                            "kept": {t: pool.count(t) - before[t] for t in CASE_TYPES}})
+                            "predicted": aim.predicted if aim else None, "frames": _frames(units),
+                            "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES},
+                            "kept_by_role": by_role})
 
     _prune_unused(out, pool)
     if recipe.mapping_model != recipe.model:

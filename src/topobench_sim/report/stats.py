@@ -119,8 +119,13 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
              " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
              _band(*report["bands"][t])] for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), ", ".join(r["conditions"]), str(r["candidates"]), str(r["in_band"]),
+    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), str(r.get("frames", "")), ", ".join(r["conditions"]),
+               str(r["candidates"]), str(r["in_band"]),
+               ", ".join(f"{t} {k}" for t, k in r["predicted"].items()) if r.get("predicted") else "—",
                ", ".join(f"{t} {k}" for t, k in r["kept"].items())] for r in report["rounds"]]
+    frames = sum(r.get("frames", 0) for r in report["rounds"])
+    per_frame = (f"\n\n{sum(report['achieved'].values())} cases from {frames} rendered test and map frames: "
+                 f"{sum(report['achieved'].values()) / frames:.3f} cases per frame." if frames else "")
     return (f"# Generation of {name}\n\n" + _md(["type", "target", "achieved", "val / test", "band"], rows)
             + f"\n\nRoles per {report.get('role_unit', 'environment')}. Variants: "
             + ", ".join(f"{k} {v}" for k, v in report["by_variant"].items())
@@ -128,7 +133,9 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
             + (f"\n\nF{fragile_summary(report)[1:]}: another host's last bits could decide them the other way "
                "(docs/protocol.md, \"Reproducing a split\")." if report.get("fragile") else "")
             + "\n\n## Rounds\n\n"
-            + _md(["round", "twins", "worlds", "test conditions", "windows", "eligible", "kept"], rounds)
+            + _md(["round", "twins", "worlds", "frames", "test conditions", "windows", "eligible", "predicted", "kept"], rounds)
+            + per_frame + " A round after the first has only as many worlds as the earlier rounds' yields "
+            "predict its open quotas need (docs/generation.md, \"Aiming\")."
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
             + (match_markdown(report["match"]) if "match" in report else ""))
 

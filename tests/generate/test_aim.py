@@ -1,0 +1,53 @@
+"""A generation round after the first is composed from the yields the earlier rounds measured
+(generate/pipeline.py, `aimed_round`): hand-worked cases."""
+
+from topobench_sim.ambiguity.roles import environment_roles
+from topobench_sim.generate.pipeline import Aim, aimed_round
+
+
+def _round(twins, val_worlds, test_worlds, val=None, test=None):
+    return {"twins": twins, "worlds_by_role": {"val": val_worlds, "test": test_worlds},
+            "kept_by_role": {"val": val or {}, "test": test or {}}}
+
+
+def test_only_validation_worlds_when_only_validation_cases_are_missing():
+    # The full benchmark's third round: round 0 kept 28 validation P.O. cases on 4 validation worlds (7
+    # each); 23 are missing, every test quota is full. 1.5 · 23 / (7 · 4 scenes) = 1.23: two validation
+    # worlds per scene, no test world. Predicted: min(23, 7 · 8) = 23.
+    rounds = [_round("as-is", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
+    short = {("P.O.", "val"): 23, ("P.O.", "test"): 0, ("A+P", "val"): 0, ("A+P", "test"): 0}
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 0, {"P.O.": 23})
+
+
+def test_each_role_gets_what_its_own_yield_says_from_the_latest_round_of_the_same_twin_mode():
+    # "lower" rounds kept 5 test P.O. per test world and 2 validation per validation world (the "as-is"
+    # round's 7 and 10 do not count). 30 test wanted: 1.5 · 30 / (5 · 4) = 2.25 → 3 test worlds per scene;
+    # 10 validation: 1.5 · 10 / (2 · 4) = 1.9 → 2. Predicted min(30, 60) + min(10, 16).
+    rounds = [_round("as-is", 4, 24, val={"P.O.": 40}, test={"P.O.": 168}),
+              _round("lower", 4, 24, val={"P.O.": 8}, test={"P.O.": 120})]
+    short = {("P.O.", "val"): 10, ("P.O.", "test"): 30}
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 3, {"P.O.": 40})
+
+
+def test_a_round_keeps_to_the_recipes_worlds_and_a_test_world_while_test_cases_are_missing():
+    # 1 validation P.O. per validation world and 100 wanted: 38 validation worlds per scene asked, at
+    # most 7 in all, one kept for the open test quota.
+    rounds = [_round("as-is", 4, 24, val={"P.O.": 4}, test={"P.O.": 120})]
+    short = {("P.O.", "val"): 100, ("P.O.", "test"): 1}
+    aim = aimed_round(rounds, short, "lower", scenes=4, most=7)
+    assert (aim.val, aim.test, aim.worlds) == (6, 1, 7)
+
+
+def test_without_a_measured_yield_the_round_is_the_recipes_full_one():
+    rounds = [_round("as-is", 4, 24, test={"P.O.": 120})]
+    assert aimed_round(rounds, {("A.O.", "test"): 5}, "raise", scenes=4, most=7) is None
+    assert aimed_round(rounds, {("P.O.", "val"): 5}, "lower", scenes=4, most=7) is None  # no val world kept one
+
+
+def test_an_aimed_round_draws_its_validation_worlds_by_the_seeded_shuffle():
+    groups = {"office-r2": [f"office-w{k}-v2" for k in range(3)]}
+    roles = environment_roles(groups, 0.2, seed=5, n_val=2)
+    assert sorted(roles.values()) == ["test", "val", "val"]
+    assert environment_roles(groups, 0.2, seed=5, n_val=2) == roles
+    assert list(environment_roles(groups, 0.2, seed=5, n_val=3).values()) == ["val"] * 3
+    assert sorted(environment_roles(groups, 0.2, seed=5).values()) == ["test", "test", "val"]  # the share's rule
