@@ -1,7 +1,8 @@
 """The package as a user installs it: the wheel, installed into a fresh virtual environment with the
 core dependencies only, scores and evaluates the example split from a folder outside the checkout
 (recipes found by name, data shipped inside); a command that needs an extra says which. With every
-extra present (the installed ones of this environment), the wheel generates the shipped tiny recipe."""
+extra then present (the installed ones of this environment), the same install generates the shipped
+tiny recipe by name."""
 
 import os
 import subprocess
@@ -30,7 +31,7 @@ def wheel(tmp_path_factory) -> Path:
 
 
 @pytest.mark.slow
-def test_a_core_install_scores_and_evaluates_from_outside_the_checkout(wheel, tmp_path):
+def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_the_extras_generates(wheel, tmp_path):
     venv = tmp_path / "core"
     assert sh(sys.executable, "-m", "venv", venv).returncode == 0
     r = sh(venv / "bin" / "pip", "install", "-q", "--no-compile", "--disable-pip-version-check", wheel)
@@ -55,15 +56,8 @@ def test_a_core_install_scores_and_evaluates_from_outside_the_checkout(wheel, tm
         assert r.returncode == 2 and f"pip install 'topobench-sim[{extra}]'" in r.stderr, r.stderr
         assert len(r.stderr.strip().splitlines()) == 1
 
-
-@pytest.mark.slow
-def test_with_every_extra_the_wheel_generates_a_shipped_recipe_by_name(wheel, tmp_path):
-    # A fresh environment holding the wheel itself, and the extras' packages this environment already
-    # has (a path entry, not its .pth files: the checkout's editable install stays out of reach).
-    venv = tmp_path / "all"
-    assert sh(sys.executable, "-m", "venv", venv).returncode == 0
-    assert sh(venv / "bin" / "pip", "install", "-q", "--no-deps", "--no-compile", "--disable-pip-version-check",
-              wheel).returncode == 0
+    # With every extra: the extras' packages this environment already has, put behind the core install
+    # (a path entry, not its .pth files: the checkout's editable install stays out of reach).
     site = Path(sh(venv / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_path('purelib'))").stdout.strip())
     (site / "zz-extras.pth").write_text(sysconfig.get_path("purelib") + "\n")
     where = sh(venv / "bin" / "python", "-c", "import topobench_sim; print(topobench_sim.__file__)").stdout
@@ -72,9 +66,6 @@ def test_with_every_extra_the_wheel_generates_a_shipped_recipe_by_name(wheel, tm
                   "from importlib.metadata import requires; print('\\n'.join(requires('topobench-sim')))").stdout
     for extra in ("sim", "viz", "ros", "ray", "models", "all"):
         assert f'extra == "{extra}"' in requires, extra
-    work = tmp_path / "elsewhere"
-    work.mkdir()
-    env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
-    r = sh(venv / "bin" / "topobench", "generate", "tiny", "--out", "split", "--quiet", cwd=work, env=env)
+    r = sh(bin_, "generate", "tiny", "--out", "split", "--quiet", cwd=work, env=env)
     assert r.returncode == 0, r.stderr
     assert (work / "split" / "split.json").is_file() and "A.O." in r.stdout

@@ -86,6 +86,26 @@ def test_a_mined_real_pair_runs_every_shipped_mapper_and_re_checks(corridor):
 
 
 
+def test_the_typing_model_with_the_vocabulary_of_the_map_finds_most_query_places(corridor):
+    # The rows `mine` stored for the split's typing model (VLAD over block-6 values, its vocabulary fitted
+    # on the ref traversal only): the query's true place (±1 frame) is the best match for most queries,
+    # unrelated places score near 0 and the same place clearly above them.
+    import numpy as np
+
+    from topobench_sim.io.descriptors import read_descriptors
+
+    split = read_split(corridor / "split")
+    assert split.params.model.startswith("dinov2s-b6-vlad-")
+    r, _ = read_descriptors(corridor / "split", split.params.model, "corridor-ref")
+    q, _ = read_descriptors(corridor / "split", split.params.model, "corridor-query")
+    sim = q @ r.T
+    recall = float(np.mean(np.abs(np.argmax(sim, axis=1) - np.arange(len(q))) <= 1))
+    assert recall >= 0.65, recall  # measured 0.70 (benchmarks/vpr_quality.py); lite0 raw 0.50
+    i, j = np.meshgrid(np.arange(len(q)), np.arange(len(r)), indexing="ij")
+    unrelated = sim[np.abs(i - j) >= 10].mean()
+    assert abs(unrelated) < 0.15 and np.diag(sim).mean() > unrelated + 0.15
+
+
 def test_mining_with_a_given_vocabulary_types_the_same_cases(corridor, tmp_path):
     # The vocabulary the split fitted on its map, given back to `mine`: stored in the new split, the same
     # model id and the same cases (what a user does who fits one vocabulary for all of a robot's runs).

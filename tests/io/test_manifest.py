@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from topobench_sim.io.manifest import (SKETCH_DIM, manifest, model_key, normal_path, one_minus_cos, pinned_form,
-                                       read_pin, sketch, verify)
+from topobench_sim.io.manifest import (SKETCH_DIM, manifest, model_family, model_key, normal_path, one_minus_cos,
+                                       pinned_form, read_pin, sketch, verify)
 
 from tests.conftest import as_schema_2
 from tests.conftest import topobench as run  # in-process: the CLI without process start-up
@@ -84,6 +84,16 @@ def test_model_key_drops_only_the_whitening_digest():
     assert model_key("effnet-lite0-gem-57934424") == "effnet-lite0-gem-57934424"  # no whitening: as it is
     assert normal_path("training/descriptors/m+pw8-0123abcd/t.npy") == "training/descriptors/m+pw8/t.npy"
     assert normal_path("traversals/x+pw8-0123abcd/frames.csv") == "traversals/x+pw8-0123abcd/frames.csv"
+
+
+def test_a_model_family_keeps_a_vocabularys_k_but_not_a_whitenings_size():
+    # A whitening to fewer dimensions (few frames) is the same scale; a vocabulary of another k is not.
+    assert model_family("effnet-lite0-gem-57934424+pw64-aea510d7") == "effnet-lite0-gem-57934424+pw"
+    assert model_family("effnet-lite0-gem-57934424+pw32-0123abcd") == "effnet-lite0-gem-57934424+pw"
+    vlad16 = model_family("dinov2s-b6-vlad-140x182-198644e3+vlad16-97fe242b")
+    assert vlad16 == model_family("dinov2s-b6-vlad-140x182-198644e3+vlad16-a367fbda") == "dinov2s-b6-vlad-140x182-198644e3+vlad16"
+    assert vlad16 != model_family("dinov2s-b6-vlad-140x182-198644e3+vlad32-a367fbda")
+    assert model_family("seqslam") == "seqslam"
 
 
 @pytest.mark.parametrize("dim", [16, 64, 1280])

@@ -138,3 +138,17 @@ def test_bad_factors_name_the_field(example_split, tmp_path, edit, expected):
     with pytest.raises(InputError, match="line 1, field 'factors'") as err:
         read_split(out)
     assert expected in str(err.value)
+
+
+def test_a_case_that_cannot_be_written_leaves_no_split_file(example_split, tmp_path):
+    # split.json marks a finished split (generate resumes a folder without it): a case that cannot be
+    # stored (here a route distance that is not a number) must fail before either file is written.
+    split = read_split(example_split)
+    revisit = next(i for i, c in enumerate(split.cases) if c.route_to_gt)
+    bad = replace(split.cases[revisit], route_to_gt=(float("inf"),) + tuple(split.cases[revisit].route_to_gt[1:]))
+    cases = split.cases[:revisit] + (bad,) + split.cases[revisit + 1:]
+    out = tmp_path / "split"
+    out.mkdir()
+    with pytest.raises(ValueError):
+        write_split_files(replace(split, cases=cases), out)
+    assert list(out.iterdir()) == []

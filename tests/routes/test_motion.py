@@ -3,6 +3,7 @@ floor with clearance, the lateral offset's σ and correlation length as asked, k
 range with s the driven length, look-around within its amplitude, the same seed the same drive."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -158,3 +159,38 @@ def test_the_camera_of_the_test_platform():
     d = drive(path, free, TestMotion(camera_height=0.45, pitch=-10.0), (1,))
     assert d.height == 0.45 and d.pitch == pytest.approx(math.radians(-10.0))
     assert drive(path, free, TestMotion(), (1,)).height is None
+
+
+def test_a_driven_tour_of_a_furnished_flat_never_cuts_through_furniture_or_walls(tmp_path):
+    # The full benchmark's first test tour of the shipped apartment, as generation drives it: where the
+    # planned line runs close to furniture the clear run beside it switches sides, and the driven line
+    # jumped across it (chords up to 1.25 m long through a door jamb and furniture: keyframes inside
+    # them, issue 27). Every chord of the driven line, sampled finely, stays within the tolerance of the
+    # walkable floor — brute force: each sample off the floor against every walkable cell.
+    from topobench_sim.generate.pipeline import _round_plans
+    from topobench_sim.generate.recipe import load_generator
+    from topobench_sim.generate.units import variant_recipe
+    from topobench_sim.routes.motion import MAX_CHORD, MOTION_SEED_TAG, OFF_FLOOR_TOL
+
+    recipe = load_generator("topobench-sim")
+    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes if p.stem == "apartment"]
+    _, units, _ = _round_plans(recipe, scenes, 0, "as-is", tmp_path, 1)
+    unit = units[1]  # world 0's test tour
+    world = build_world(variant_recipe(load_recipe(Path(unit.scene)), unit.world_seed, unit.fidelity_mode))
+    oracle = GeodesicOracle(world.free)
+    spec = RouteSpec(unit.waypoints, unit.spacing, seed=unit.route_seed)
+    d = drive(planned_path(world, oracle, spec), world.free, unit.motion, (spec.seed, MOTION_SEED_TAG))
+
+    def depth_of_chords(line):  # per chord, how far its finest samples go off the floor (brute force)
+        walkable = np.argwhere(world.free)
+        out = []
+        for a, b in zip(line[:-1], line[1:]):
+            fine = a + np.linspace(0, 1, 41)[:, None] * (b - a)
+            rc = np.unique(np.stack([(fine[:, 1] / RES).astype(int), (fine[:, 0] / RES).astype(int)], axis=1), axis=0)
+            off = rc[~world.free[rc[:, 0], rc[:, 1]]]
+            out.append(max((float(np.min(np.hypot(*(walkable - x).T))) * RES for x in off), default=0.0))
+        return np.array(out)
+
+    driven = depth_of_chords(d.line)
+    assert driven.max() <= OFF_FLOOR_TOL + 1e-9, driven.max()
+    assert np.max(np.hypot(*np.diff(d.line, axis=0).T)) <= MAX_CHORD + 1e-9  # and no sideways dash

@@ -74,14 +74,17 @@ def model_key(model_id: str) -> str:
 
 
 def model_family(model_id: str) -> str:
-    """A model id with what it is fitted with but not its size or digest: 'effnet-lite0-gem-57934424+pw',
-    'dinov2s-b6-vlad-198644e3+vlad'.
-    Splits typed by one family measure on one scale (DESIGN §3), each whitened on its own traversals
-    that are not evaluated (to fewer dimensions where those have few frames): what `transfer` and
-    `generate --match` require two splits to share."""
+    """A model id with what it is fitted with, but not a whitening's size or any digest:
+    'effnet-lite0-gem-57934424+pw', 'dinov2s-b6-vlad-140x182-198644e3+vlad16'.
+    Splits typed by one family measure on one scale (DESIGN §3), each fitted on its own traversals that
+    are not evaluated: a whitening to fewer dimensions where those have few frames (the same scale), a
+    VLAD vocabulary of the same k (another k is another scale: more centres, lower scores): what
+    `transfer` and `generate --match` require two splits to share."""
     key = model_key(model_id)
     base, plus, tag = key.partition("+")
-    return base + plus + tag.rstrip("0123456789") if plus else key
+    if not plus or tag.startswith("vlad"):
+        return key
+    return base + plus + tag.rstrip("0123456789")
 
 
 def normal_path(rel: str) -> str:

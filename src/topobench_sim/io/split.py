@@ -206,6 +206,6 @@ def write_split_files(split: Split, split_dir: Path) -> None:
                          f"{split.params.schema_version}")
     params = asdict(split.params)
     doc = {"schema_version": params.pop("schema_version"), **params, "recipe": split.recipe}  # measure, odometry nested
+    lines = [json.dumps(case_to_json(c), allow_nan=False) for c in split.cases]  # all of them before any file:
+    write_text_atomic(split_dir / "cases.jsonl", "\n".join(lines) + "\n")     # split.json marks a finished split
     write_json_atomic(split_dir / "split.json", doc)
-    lines = [json.dumps(case_to_json(c), allow_nan=False) for c in split.cases]
-    write_text_atomic(split_dir / "cases.jsonl", "\n".join(lines) + "\n")

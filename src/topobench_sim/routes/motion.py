@@ -25,6 +25,10 @@ BEND_SMOOTH = 0.3     # metres: the Gaussian that rounds the planned line's corn
 SMOOTH = 0.25         # metres: the Gaussian of each smoothing pass of the clipped offset
 PASSES = 8            # smoothings (each followed by a clip) that ease the line in and out of narrow floor
 MAX_BEND = 0.5        # an offset inside a bend stays within half its radius: the driven line never loops
+REPAIR_M = 0.5        # metres of line each side of a chord off the floor kept nearest the planned line (doubling)
+REPAIR_ROUNDS = 6
+MAX_CHORD = 3 * STEP  # metres between consecutive samples of the driven line (MAX_SWING's bound in a tight turn)
+OFF_FLOOR_TOL = RES   # metres a driven chord may go off the walkable floor (into the robot radius it keeps): ≤ 0.1 of 0.25
 MAX_SWING = 2.0       # outside it, within two: samples of the driven line stay 3 STEP apart at most (a tight turn is turned in place)
 TRACE_EVERY = 5       # line samples between two points of a driven route's trace (0.25 m)
 _TAGS = {"lateral": 0x6C6174, "speed": 0x737064, "look": 0x6C6F6F, "jitter": 0x6A6974}
@@ -146,9 +150,10 @@ def held_points(held: np.ndarray, pts: np.ndarray) -> np.ndarray:
 
 
 def _dense(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The planned polyline every STEP metres of its length, its corners rounded by a Gaussian of
-    BEND_SMOOTH metres (so the offsets' normals turn with the line they are taken from), and the
-    heading of travel along it."""
+    """The planned polyline every STEP metres of its length (on the walkable floor, as the mapping tour
+    walks it), and the heading of travel along it with its corners rounded by a Gaussian of BEND_SMOOTH
+    metres, so that the offsets' normals turn smoothly. (Points of the rounded line itself would cut
+    corners off the floor.)"""
     seg = np.hypot(*np.diff(path, axis=0).T)
     keep = np.r_[True, seg > 1e-9]
     path = path[keep]
@@ -156,8 +161,7 @@ def _dense(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n = max(2, int(math.floor(s[-1] / STEP)) + 1)
     t = np.linspace(0.0, s[-1], n)
     pts = np.stack([np.interp(t, s, path[:, 0]), np.interp(t, s, path[:, 1])], axis=1)
-    pts = gaussian_filter1d(pts, BEND_SMOOTH / STEP, axis=0, mode="nearest")
-    d = np.gradient(pts, axis=0)
+    d = np.gradient(gaussian_filter1d(pts, BEND_SMOOTH / STEP, axis=0, mode="nearest"), axis=0)
     return pts, np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
 
 
@@ -228,10 +232,62 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
     if held is not None:
         pinned = held_points(held, pts)
         lo, hi = np.where(pinned, 0.0, lo), np.where(pinned, 0.0, hi)
-    u = np.clip(u, lo, hi)
-    for _ in range(PASSES):
-        u = np.clip(_smooth(u, each), lo, hi)
+    drawn = u
+
+    def settle(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        u = np.clip(drawn, lo, hi)
+        for _ in range(PASSES):
+            u = np.clip(_smooth(u, each), lo, hi)
+        return u
+
+    u = settle(lo, hi)
+    # Every point keeps its clearance, but where the clear run beside the line moves (where the planned
+    # line passes close to furniture, the run nearest it can switch sides) consecutive points can lie far
+    # apart (more than MAX_CHORD) and the chord between them cross furniture or a wall. There the robot
+    # keeps to the planned line (the mapping tour's: on the walkable floor, or as near it as the planner's
+    # rounded corners are) over a stretch that doubles until no chord leaves the floor where the planned
+    # line's does not, easing off it inside the floor's own run there (margin 0).
+    width = REPAIR_M
+    lo0, hi0, _ = _room(free, clear, pts, normal, reach, 0.0)
+    depth = off_floor_depth(free)
+    planned_off = chords_off_floor(free, pts, depth)  # where the planned line itself cuts a corner of the floor
+    for _ in range(REPAIR_ROUNDS):
+        line = pts + u[:, None] * normal
+        jump = np.hypot(*np.diff(line, axis=0).T) > MAX_CHORD  # a sideways dash, not a drive
+        bad = np.flatnonzero((chords_off_floor(free, line, depth) & ~planned_off) | jump)
+        if not len(bad):
+            break
+        near = np.zeros(len(pts), bool)
+        w = int(math.ceil(width / STEP))
+        for i in bad:
+            near[max(0, i - 2 * w):i + 2 + 2 * w] = True
+        pin = np.zeros(len(pts), bool)
+        for i in bad:
+            pin[max(0, i - w):i + 2 + w] = True
+        lo, hi = np.where(near, np.minimum(lo0, 0.0), lo), np.where(near, np.maximum(hi0, 0.0), hi)
+        lo, hi = np.where(pin, 0.0, lo), np.where(pin, 0.0, hi)
+        u = settle(lo, hi)
+        width *= 2
     return u
+
+
+def chords_off_floor(free: np.ndarray, line: np.ndarray, depth: np.ndarray | None = None) -> np.ndarray:
+    """Whether the straight chord from each point of a polyline to the next (sampled every STEP/4) goes
+    more than OFF_FLOOR_TOL off the walkable floor `free`: the robot's body would run into furniture or
+    a wall (the floor already keeps its radius from them; the planned line's rounded corners stay within
+    the tolerance). `depth`: `off_floor_depth(free)`, when the caller has it."""
+    depth = off_floor_depth(free) if depth is None else depth
+    seg = line[1:] - line[:-1]
+    n = max(2, int(math.ceil(float(np.max(np.hypot(*seg.T), initial=0.0)) / (STEP / 4))) + 1)
+    t = np.linspace(0.0, 1.0, n)
+    samples = line[:-1, None, :] + t[None, :, None] * seg[:, None, :]
+    row, col, inside = _cells(free, samples)
+    return ~(inside & (depth[row, col] <= OFF_FLOOR_TOL)).all(axis=1)
+
+
+def off_floor_depth(free: np.ndarray) -> np.ndarray:
+    """Metres from each cell to the walkable floor (0 on it)."""
+    return distance_transform_edt(~np.asarray(free, bool)) * RES
 
 
 def _unit_noise(seed: Sequence[int], tag: str) -> np.random.Generator:
