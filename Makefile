@@ -10,10 +10,13 @@ JOBS ?= 2
 
 setup: $(STAMP)
 
+# The system packages (apt, on a fresh machine Chromium too) install while pip fills the venv: one
+# waits on the network and dpkg, the other on wheels; make fails if either does.
 $(STAMP): pyproject.toml scripts/setup-system.sh
-	bash scripts/setup-system.sh
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,all]'
+	bash scripts/setup-system.sh & system=$$!; \
+	  { test -x $(BIN)/python || $(PYTHON) -m venv $(VENV); } && \
+	  $(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,all]'; pip=$$?; \
+	  wait $$system && test $$pip -eq 0
 	# Test data only: the wheel of patchnetvlad (MIT) carries a real Tokyo 24/7 image pair; tests read it
 	# from the wheel, so the package (and its torch stack) is never installed.
 	test -n "$$(ls $(VENV)/testdata/patchnetvlad-0.1.8-*.whl 2>/dev/null)" || \

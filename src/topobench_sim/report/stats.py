@@ -134,8 +134,9 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
                "(docs/protocol.md, \"Reproducing a split\")." if report.get("fragile") else "")
             + "\n\n## Rounds\n\n"
             + _md(["round", "twins", "worlds", "frames", "test conditions", "windows", "eligible", "predicted", "kept"], rounds)
-            + per_frame + " A round after the first has only as many worlds as the earlier rounds' yields "
-            "predict its open quotas need (docs/generation.md, \"Aiming\")."
+            + per_frame
+            + (" A round with a prediction had only the worlds the earlier rounds' yields said its open quotas "
+               "need (docs/generation.md, \"Aiming\")." if any(r.get("predicted") for r in report["rounds"]) else "")
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
             + (match_markdown(report["match"]) if "match" in report else ""))
 
