@@ -18,18 +18,22 @@ ROOT = Path(__file__).resolve().parents[2]
 SYNTHETIC = [p for p in sorted((ROOT / "generators").glob("*.yaml")) if not is_real_recipe(p)]
 
 
-def _longest_run(mask: np.ndarray) -> int:
-    best = run = 0
-    for m in mask:
-        run = run + 1 if m else 0
-        best = max(best, run)
+def _longest_run(mask: np.ndarray, s: np.ndarray) -> float:
+    """The longest travelled distance (m) over consecutive keyframes where `mask` holds."""
+    best, start = 0.0, None
+    for i, m in enumerate(mask):
+        start = (i if start is None else start) if m else None
+        if start is not None:
+            best = max(best, float(s[i] - s[start]))
     return best
 
 
 @pytest.mark.parametrize("path", SYNTHETIC, ids=lambda p: p.stem)
 def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_path):
     recipe = load_generator(path)
-    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
+    # Buildings of several storeys, whose wing is a whole floor, are toured storey by storey:
+    # tests/generate/test_storeys.py generates one and finds its A.O. windows upstairs.
+    scenes = [(str(p), s) for p in recipe.scenes if (s := load_recipe(p)).storeys == 1]
     # The first two worlds of each scene (the full benchmark has seven; a round numbers its worlds the
     # same however many it has): each scene's wing and tours are its own, its world seeds only move
     # furniture (tests/world/test_geodesic.py builds other seeds).
@@ -43,4 +47,6 @@ def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_pa
         m, t = unit_route(world, map_unit), unit_route(world, test_unit)  # as generation tours them
         assert not {r for r in m.regions if r} & wing, f"{plan.env}: the mapping tour entered its unmapped wing"
         far = np.min(np.linalg.norm(t.xy[:, None] - m.xy[None], axis=2), axis=1) > recipe.measure.halo
-        assert _longest_run(far) >= 2 * recipe.measure.L, (plan.env, _longest_run(far))
+        # Room for two novel windows at the map's spacing (a driven tour's keyframes are spaced otherwise).
+        run = _longest_run(far, t.s)
+        assert run >= 2 * recipe.measure.L * recipe.spacing, (plan.env, run)
