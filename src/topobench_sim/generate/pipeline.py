@@ -416,7 +416,7 @@ def _check_reference_model(recipe: GeneratorRecipe, base, reference: Path) -> No
     from topobench_sim.io.manifest import model_family
     from topobench_sim.vpr.vlad import KIND, PatchModel
 
-    ours = f"{base.id}+{KIND if isinstance(base, PatchModel) else 'pw'}"
+    ours = f"{base.id}+{KIND}{base.vocabulary_k}" if isinstance(base, PatchModel) else f"{base.id}+pw"
     theirs = model_family(recipe.matched_to["model"])
     if ours != theirs:
         raise InputError(reference, f"typed with {theirs}, the recipe types with {ours}",
