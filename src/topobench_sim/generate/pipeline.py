@@ -265,6 +265,19 @@ def _worlds_by_role(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Ai
     return {role: sum(v == role for v in roles.values()) for role in ROLES}
 
 
+def _round_record(recipe: GeneratorRecipe, pool: Pool, r: int, mode: str, plans: list[_Plan], units: list[RenderUnit],
+                  lightings: list[str], aim: Aim | None, env_roles: bool, before: dict[tuple[str, str], int],
+                  candidates: int, in_band: int) -> dict:
+    """What the generation report says of a round: its worlds (by role), conditions, windows, what it was
+    predicted to keep and what it kept (by role), and the frames its traversals hold."""
+    by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
+    return {"round": r, "twins": mode, "worlds": len(plans),
+            "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else {"val": 0, "test": 0},
+            "conditions": sorted(set(lightings)), "candidates": candidates, "in_band": in_band,
+            "predicted": aim.predicted if aim else None, "frames": _frames(units),
+            "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role}
+
+
 def _frames(units: list[RenderUnit]) -> int:
     """Frames the round's traversals hold (rendered now or reused from a resumed run)."""
     return sum(len(read_frames(Path(u.out) / "frames.csv")) for u in units)
@@ -393,15 +406,8 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         found = _judge_round(recipe, plans, model, out, pool, r, progress, aim)
         before = {k: pool.count(*k) for k in want}
         _select(pool, found, recipe, want)
-        by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
-        pool.rounds.append({"round": r, "twins": mode, "worlds": len(plans),
-                            "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else
-                            {"val": 0, "test": 0},
-                            "conditions": sorted(set(lightings)),
-                            "candidates": sum(pool.windows.values()) - judged_before, "in_band": len(found),
-                            "predicted": aim.predicted if aim else None, "frames": _frames(units),
-                            "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES},
-                            "kept_by_role": by_role})
+        pool.rounds.append(_round_record(recipe, pool, r, mode, plans, units, lightings, aim, env_roles, before,
+                                         sum(pool.windows.values()) - judged_before, len(found)))
 
     _prune_unused(out, pool)
     if recipe.mapping_model != recipe.model:

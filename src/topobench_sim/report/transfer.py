@@ -89,7 +89,7 @@ def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
     from topobench_sim.vpr.split_models import prepare_split_model
 
     base, _, kind = family.partition("+")
-    if kind not in ("", "pw", "vlad"):
+    if kind not in ("", "pw") and not kind.startswith("vlad"):
         raise InputError(family, f"cannot re-type with a {kind} whitening",
                          "re-type with a PCA-whitened (pw) or a VLAD model")
     name = name_of(base)

@@ -232,7 +232,18 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
     if held is not None:
         pinned = held_points(held, pts)
         lo, hi = np.where(pinned, 0.0, lo), np.where(pinned, 0.0, hi)
-    drawn = u
+    return _kept_on_the_floor(free, clear, pts, normal, reach, u, lo, hi, each)
+
+
+def _kept_on_the_floor(free: np.ndarray, clear: np.ndarray, pts: np.ndarray, normal: np.ndarray, reach: float,
+                       drawn: np.ndarray, lo: np.ndarray, hi: np.ndarray, each: float) -> np.ndarray:
+    """The drawn offsets clipped to [lo, hi] and smoothed PASSES times — then kept on the floor.
+    Every point keeps its clearance, but where the clear run beside the line moves (where the planned
+    line passes close to furniture, the run nearest it can switch sides) consecutive points can lie far
+    apart (more than MAX_CHORD) and the chord between them cross furniture or a wall. There the robot
+    keeps to the planned line (the mapping tour's: on the walkable floor, or as near it as the
+    planner's rounded corners are) over a stretch that doubles until no chord leaves the floor where
+    the planned line's does not, easing off it inside the floor's own run there (margin 0)."""
 
     def settle(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         u = np.clip(drawn, lo, hi)
@@ -241,12 +252,6 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
         return u
 
     u = settle(lo, hi)
-    # Every point keeps its clearance, but where the clear run beside the line moves (where the planned
-    # line passes close to furniture, the run nearest it can switch sides) consecutive points can lie far
-    # apart (more than MAX_CHORD) and the chord between them cross furniture or a wall. There the robot
-    # keeps to the planned line (the mapping tour's: on the walkable floor, or as near it as the planner's
-    # rounded corners are) over a stretch that doubles until no chord leaves the floor where the planned
-    # line's does not, easing off it inside the floor's own run there (margin 0).
     width = REPAIR_M
     lo0, hi0, _ = _room(free, clear, pts, normal, reach, 0.0)
     depth = off_floor_depth(free)
@@ -269,7 +274,6 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
         u = settle(lo, hi)
         width *= 2
     return u
-
 
 def chords_off_floor(free: np.ndarray, line: np.ndarray, depth: np.ndarray | None = None) -> np.ndarray:
     """Whether the straight chord from each point of a polyline to the next (sampled every STEP/4) goes
