@@ -13,14 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-TILE = (240, 180)
-
-
-def _label(img: np.ndarray, text: str) -> np.ndarray:
-    img = cv2.resize(img, TILE, interpolation=cv2.INTER_AREA)
-    cv2.rectangle(img, (0, 0), (TILE[0], 18), (0, 0, 0), -1)
-    cv2.putText(img, text, (4, 13), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA)
-    return img
+from sheets import TILE, label_tile  # scripts/sheets.py
 
 
 def _row(tiles: list[np.ndarray], n: int) -> np.ndarray:
@@ -49,7 +42,7 @@ def main() -> None:
     picks = [ride[0] - 5, ride[0] - 1, *ride, ride[-1] + 1, ride[-1] + 4]
     n = len(picks)
     names = {int(i): ("ride (doors shut)" if route.riding[i] else f"floor {route.storey[i]}") for i in picks}
-    ride_row = [_label(images[i][:, :, ::-1].copy(), f"{names[int(i)]}, t {route.t[i]:.0f} s") for i in picks]
+    ride_row = [label_tile(images[i][:, :, ::-1].copy(), f"{names[int(i)]}, t {route.t[i]:.0f} s") for i in picks]
     # The same poses on both floors: what the robot sees on the floor it mapped and on the one above.
     cam = camera_model(building.recipe.camera)
     places = [("s0/corridor-1", 0.0), ("s0/room-0", -np.pi / 2), ("s0/corridor-2", np.pi), ("s0/core", -np.pi / 2),
@@ -58,7 +51,7 @@ def main() -> None:
     rows = []
     for k, world in enumerate(building.storeys):
         shot = get_renderer("pyrender", world, cond, cam).render(poses)
-        rows.append(_row([_label(img[:, :, ::-1].copy(), f"floor {k}: {r.split('/')[1]}") for img, (r, _) in zip(shot, places)],
+        rows.append(_row([label_tile(img[:, :, ::-1].copy(), f"floor {k}: {r.split('/')[1]}") for img, (r, _) in zip(shot, places)],
                          n))
     sheet = np.concatenate(rows + [_row(ride_row, n)], axis=0)
     args.out.parent.mkdir(parents=True, exist_ok=True)

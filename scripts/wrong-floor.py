@@ -18,14 +18,7 @@ import numpy as np
 
 from topobench_sim.io.split_view import SplitData
 
-TILE = (240, 180)
-
-
-def _label(img: np.ndarray, text: str) -> np.ndarray:
-    img = cv2.resize(img, TILE, interpolation=cv2.INTER_AREA)
-    cv2.rectangle(img, (0, 0), (TILE[0], 18), (0, 0, 0), -1)
-    cv2.putText(img, text, (4, 13), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA)
-    return img
+from sheets import label_tile  # scripts/sheets.py
 
 
 def main() -> None:
@@ -56,9 +49,9 @@ def main() -> None:
         sim = map_desc[map_rows] @ test_desc[t]
         m = int(map_rows[int(np.argmax(sim))])
         tf, mf = data.frames(case.test.traversal)[t], data.frames(case.map.traversal)[m]
-        top.append(_label(cv2.imread(str(data.path / "traversals" / case.test.traversal / tf.image)),
+        top.append(label_tile(cv2.imread(str(data.path / "traversals" / case.test.traversal / tf.image)),
                           f"test {t}: z {tf.z:.1f} m (unmapped floor)"))
-        bottom.append(_label(cv2.imread(str(data.path / "traversals" / case.map.traversal / mf.image)),
+        bottom.append(label_tile(cv2.imread(str(data.path / "traversals" / case.map.traversal / mf.image)),
                              f"map {m}: z {mf.z:.1f} m, sim {float(sim.max()):.2f}"))
     sheet = np.concatenate([np.concatenate(top, axis=1), np.concatenate(bottom, axis=1)], axis=0)
     args.out.parent.mkdir(parents=True, exist_ok=True)
