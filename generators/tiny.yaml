@@ -6,3 +6,5 @@ cases: {A+P: 2, P.O.: 4, A.O.: 2}
 max_rounds: 4
 whitening_dim: 16
 test_conditions: [{lighting: dusk}]
+# Its frames are 96×72: the typing model at an input near that size (docs/vpr.md) costs a third.
+model: dinov2s-b6-vlad-small

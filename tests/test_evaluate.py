@@ -50,13 +50,11 @@ def test_run_folder_has_every_artifact(run_dir):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("how", [("--jobs", "2"), ("--executor", "ray", "--jobs", "2")], ids=["jobs", "ray"])
-def test_executors_give_the_same_bytes(run_dir, tmp_path, how):
-    if "ray" in how:
-        pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
+def test_worker_processes_give_the_same_bytes(run_dir, tmp_path):
+    # (On a Ray cluster of two nodes: tests/test_executor_nodes.py.)
     out = tmp_path / "run"
     r = run("evaluate", str(EXAMPLE), "--mappers", "gm,sm-med,sm-all,pbu,ratslam",
-            "--out", str(out), "--quiet", *REF, *how)
+            "--out", str(out), "--quiet", *REF, "--jobs", "2")
     assert r.returncode == 0, r.stderr
     for name in ["results.json", "sweep.csv", "table.md", "predictions/gm.npz", "predictions/ratslam.npz"]:
         assert (out / name).read_bytes() == (run_dir / name).read_bytes(), name

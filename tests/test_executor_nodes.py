@@ -1,8 +1,8 @@
 """`--executor ray` on a real Ray cluster of two node processes on this machine (tests/ray_cluster.py),
 each node with one CPU of its own: the split is byte-identical to one generated in one process, the
-tasks run on both nodes, a worker node killed mid-render changes no byte (its task runs again on
-the head), and a cluster that is gone ends the run with one line. In file order the three tests
-share one cluster (the second kills its worker node, the third what is left); run alone or in
+tasks run on both nodes, an evaluation on it gives the bytes of one process, a worker node killed
+mid-render changes no byte (its task runs again on the head), and a cluster that is gone ends the run with one line. In file order the four tests
+share one cluster (the third kills its worker node, the fourth what is left); run alone or in
 another order, each starts what it needs."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 
 from topobench_sim.io.manifest import manifest
 
-from tests.conftest import topobench, write_tiny_recipe
+from tests.conftest import EXAMPLE_SPLIT, topobench, write_tiny_recipe
 from tests.ray_cluster import LocalCluster, Node, drive, title
 
 pytestmark = pytest.mark.slow
@@ -24,9 +24,11 @@ pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray
 
 def one_round_recipe(folder: Path) -> Path:
     """The tiny recipe cut to one round at 1 m spacing: three traversals (a training tour, a mapping
-    and a test tour), two cases; the smallest real generation."""
+    and a test tour), three cases (seed 6: the shipped seed's one round finds none at this spacing);
+    the smallest real generation."""
     recipe = write_tiny_recipe(folder)
-    recipe.write_text(recipe.read_text().replace("max_rounds: 4", "max_rounds: 1") + "spacing: 1.0\n")
+    text = recipe.read_text().replace("max_rounds: 4", "max_rounds: 1").replace("seed: 3", "seed: 6")
+    recipe.write_text(text + "spacing: 1.0\n")
     return recipe
 
 
@@ -81,6 +83,18 @@ def test_two_nodes_make_the_bytes_of_one_process(local_split, clusters, tmp_path
     assert manifest(tmp_path / "split") == manifest(local)  # sha256 of every file
     v = topobench("verify", tmp_path / "split", "--against", local / "manifest.json")
     assert v.returncode == 0 and "identical" in v.stdout, v.stdout + v.stderr
+
+
+def test_evaluate_on_two_nodes_makes_the_bytes_of_one_process(clusters, tmp_path):
+    # The example split's stand-in descriptors, the mappers on them ("reference"), RatSLAM among them.
+    args = ["evaluate", EXAMPLE_SPLIT, "--mappers", "gm,sm-med,pbu,ratslam", "--model", "reference", "--quiet"]
+    local = topobench(*args, "--out", tmp_path / "local", "--jobs", "1")
+    assert local.returncode == 0, local.stderr
+    cluster, _ = live(clusters, 2)
+    r = drive([*args, "--out", tmp_path / "ray", "--executor", "ray"], tmp_path, cluster.env)
+    assert r.returncode == 0, r.stderr
+    for name in ("results.json", "sweep.csv", "table.md", "predictions/gm.npz", "predictions/ratslam.npz"):
+        assert (tmp_path / "ray" / name).read_bytes() == (tmp_path / "local" / name).read_bytes(), name
 
 
 def test_a_worker_node_killed_mid_render_changes_no_byte(local_split, clusters, tmp_path):

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import EXAMPLE_SPLIT
+from topobench_sim.cache import cache_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -41,12 +42,19 @@ def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_
         assert f"{extra_only}==" not in installed, extra_only
     work = tmp_path / "elsewhere"
     work.mkdir()
+    # A cache of its own, but the VPR graphs the suite has built already (building them is tested where
+    # they are used, tests/vpr/): a fresh install finds them by file name.
+    (tmp_path / "cache").mkdir()
+    models = cache_dir() / "models"
+    models.mkdir(parents=True, exist_ok=True)
+    (tmp_path / "cache" / "models").symlink_to(models, target_is_directory=True)
     env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
     bin_ = venv / "bin" / "topobench"
     r = sh(bin_, "score", EXAMPLE_SPLIT / "predictions.csv", "--split", EXAMPLE_SPLIT, cwd=work, env=env)
     assert r.returncode == 0 and "BLA" in r.stdout, r.stderr
-    r = sh(bin_, "evaluate", EXAMPLE_SPLIT, "--suite", "topobench", "--mappers", "gm", "--out", "run", "--quiet",
-           cwd=work, env=env)
+    # (On the split's own stand-in descriptors: the VPR graphs are run by the generation below.)
+    r = sh(bin_, "evaluate", EXAMPLE_SPLIT, "--suite", "topobench", "--mappers", "gm", "--model", "reference",
+           "--out", "run", "--quiet", cwd=work, env=env)
     assert r.returncode == 0, r.stderr
     assert (work / "run" / "results.json").is_file() and "| gm |" in r.stdout
     r = sh(bin_, "recipes", "list", cwd=work, env=env)

@@ -18,7 +18,7 @@ from topobench_sim.vpr.names import DEFAULT_MAPPING_MODEL
 
 ROOT = Path(__file__).resolve().parents[1]
 CORRIDOR = ROOT / "tests" / "data" / "corridor"
-SUITE = str(ROOT / "eval" / "topobench.yaml")
+SUITE = ROOT / "eval" / "topobench.yaml"
 pytestmark = pytest.mark.slow
 
 
@@ -53,7 +53,11 @@ def corridor(tmp_path_factory) -> Path:
         run("import", "tum", tmp / "tum" / f"corridor-{name}", "--out", tmp / f"corridor-{name}")
     mined = run("mine", tmp / "corridor-ref", tmp / "corridor-query", "--out", tmp / "split", "--quiet")
     (tmp / "mine.txt").write_text(mined.stdout)
-    run("evaluate", tmp / "split", "--suite", SUITE, "--out", tmp / "run", "--quiet")
+    # The shipped suite on a coarser τ grid (21 thresholds, not 101): every mapper, a fifth of RatSLAM's work.
+    suite = tmp / "suite.yaml"
+    suite.write_text(SUITE.read_text().replace("\ngrid: 101\n", "\ngrid: 21\n"))
+    assert "grid: 21" in suite.read_text()
+    run("evaluate", tmp / "split", "--suite", suite, "--out", tmp / "run", "--quiet")
     return tmp
 
 

@@ -17,6 +17,9 @@ from topobench_sim.routes import RouteSpec, plan_route
 from topobench_sim.world import Condition, GeodesicOracle, SceneRecipe, TwinSpec, build_world
 from tests.conftest import plain_camera
 
+# The typing model at 70×98: the rules are what these tests are about, and it costs a third of the default.
+SMALL = "dinov2s-b6-vlad-small"
+
 
 def test_keyframes_are_kept_when_similarity_drops_to_threshold():
     d = np.array([[1.0, 0.0], [0.9, np.sqrt(1 - 0.81)], [0.8, 0.6], [0.0, 1.0]])
@@ -103,7 +106,8 @@ def mined(tmp_path_factory, twin_world):
     # the VPR typing model, as a real twin under other light may; this test is about the twin aliasing.
     write_rendered_traversal(world, t, Condition("day", intensity=0.9), tmp / "test")
     # All test roles: this small split is about what the windows are (roles are tested on their own).
-    split = mine(tmp / "map", [tmp / "test"], tmp / "split", plan=_kidnapped(), val_share=0.0, progress=False)
+    split = mine(tmp / "map", [tmp / "test"], tmp / "split", plan=_kidnapped(), val_share=0.0, progress=False,
+                 model=SMALL)
     return world, split, tmp / "split"
 
 
@@ -148,7 +152,7 @@ def test_same_route_under_strong_appearance_change_gives_no_novel_window(tmp_pat
     route = plan_route(world, oracle, RouteSpec(MAP_TOUR, spacing=0.5, seed=1))
     write_rendered_traversal(world, route, Condition("day"), tmp_path / "day")
     write_rendered_traversal(world, route, Condition("night", moved=0.8, clutter=8, seed=5), tmp_path / "night")
-    split = mine(tmp_path / "day", [tmp_path / "night"], tmp_path / "split", progress=False)
+    split = mine(tmp_path / "day", [tmp_path / "night"], tmp_path / "split", progress=False, model=SMALL)
     report = read_split(tmp_path / "split")
     assert split.cases and report.cases == split.cases
     ao = [c for c in split.cases if c.type == "A.O."]

@@ -52,7 +52,7 @@ def test_generate_rebuilds_a_real_split_from_the_data_root(tmp_path):
                                             0.5, seed=2))
     write_openloris(data / "office1-2", world, t, Condition("dusk"))
     recipe = tmp_path / "real-tiny.yaml"
-    recipe.write_text("name: real-tiny\nsource: openloris\nsetting: indoor\nt2: 0.35\n"
+    recipe.write_text("name: real-tiny\nsource: openloris\nsetting: indoor\nt2: 0.35\nmodel: dinov2s-b6-vlad-small\n"
                       "pairs:\n  - {map: office1-1, tests: [office1-2]}\n")
     out = tmp_path / "split"
     r = run("generate", str(recipe), "--data", str(data), "--out", str(out), "--quiet")

@@ -33,6 +33,7 @@ cases: {{A+P: 1, P.O.: 1, A.O.: 2}}
 max_rounds: 1
 whitening_dim: 8
 test_conditions: [{{lighting: dusk}}]
+model: dinov2s-b6-vlad-small
 mapping_model: seqslam
 """
 H, CAM = 3.9, 1.3

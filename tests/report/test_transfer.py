@@ -11,7 +11,6 @@ from scipy.stats import beta
 from tests.conftest import EXAMPLE_SPLIT, as_schema_2, topobench
 from topobench_sim.io.split import read_split, write_split_files
 from topobench_sim.records import Split
-from topobench_sim.vpr.names import DEFAULT_MODEL
 
 TAUS = (0.2, 0.8)
 
@@ -185,7 +184,7 @@ def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(run
 
 @pytest.mark.slow
 def test_runs_typed_by_other_models_are_refused_unless_re_typed(runs, tiny_split):
-    # A: GM on the tiny split (typed with the default VLAD model); B: GM on the example split (typed with
+    # A: GM on the tiny split (typed with the tiny recipe's VLAD model, dinov2s-b6-vlad-small); B: GM on the example split (typed with
     # its own synthetic descriptors). Re-typed with A's model — its vocabulary fitted on B's map traversal —
     # B's windows are measured again by the kernel; one bin per measure takes whatever is left.
     for name, split in (("tiny-gm", tiny_split), ("example-gm", EXAMPLE_SPLIT)):
@@ -197,7 +196,7 @@ def test_runs_typed_by_other_models_are_refused_unless_re_typed(runs, tiny_split
                   "--s-edges", "0,1", "--out", runs / "retyped", "--quiet")
     assert r.returncode == 0, r.stderr
     doc = json.loads((runs / "retyped" / "transfer.json").read_text())
-    note = next(n for n in doc["notes"] if n.startswith(f"B's test cases re-typed with {DEFAULT_MODEL}"))
+    note = next(n for n in doc["notes"] if n.startswith("B's test cases re-typed with dinov2s-b6-vlad-small ("))
     kept = int(note.split(": ")[1].split(" kept")[0])
     assert 0 < kept and sum(r["b"]["n"] for c in doc["comparisons"][:1] for r in c["bins"]) == kept
 

@@ -81,6 +81,9 @@ BUILTINS: dict[str, ModelSpec] = {s.name: s for s in (
     ModelSpec("dinov2s-b6-vlad", _dinov2s_vlad("dinov2s-b6-vlad", 6, (140, 182), 16),
               "AnyLoc on DINOv2 ViT-S/14: VLAD (k = 16) over block 6's value facets at 140×182, the vocabulary "
               "fitted per split (default typing model)", "MIT"),
+    ModelSpec("dinov2s-b6-vlad-small", _dinov2s_vlad("dinov2s-b6-vlad-small", 6, (70, 98), 16),
+              "the default typing model at 70×98, for frames as small as the tiny recipe's 96×72 (its typing "
+              "model; a third of the cost)", "MIT"),
     ModelSpec("dinov2s-b7-vlad", _dinov2s_vlad("dinov2s-b7-vlad", 7, (126, 168), 32),
               "AnyLoc on DINOv2 ViT-S/14: VLAD (k = 32) over block 7's value facets at 126×168, the vocabulary "
               "fitted per split (default mapping model)", "MIT"),
