@@ -1,9 +1,9 @@
 """`--executor ray` on a real Ray cluster of two node processes on this machine (tests/ray_cluster.py),
 each node with one CPU of its own: the split is byte-identical to one generated in one process, the
 tasks run on both nodes, an evaluation on it gives the bytes of one process, a worker node killed
-mid-render changes no byte (its task runs again on the head), and a cluster that is gone ends the run with one line. In file order the four tests
-share one cluster (the third kills its worker node, the fourth what is left); run alone or in
-another order, each starts what it needs."""
+mid-render changes no byte (its task runs again on the head), and a cluster that is gone ends the run
+with one line. In file order the four tests share one cluster (the third kills its worker node, the
+fourth what is left); run alone or in another order, each starts what it needs."""
 
 from __future__ import annotations
 

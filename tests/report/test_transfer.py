@@ -184,9 +184,10 @@ def test_a_report_of_two_sources_carries_the_transfer_and_works_in_a_browser(run
 
 @pytest.mark.slow
 def test_runs_typed_by_other_models_are_refused_unless_re_typed(runs, tiny_split):
-    # A: GM on the tiny split (typed with the tiny recipe's VLAD model, dinov2s-b6-vlad-small); B: GM on the example split (typed with
-    # its own synthetic descriptors). Re-typed with A's model — its vocabulary fitted on B's map traversal —
-    # B's windows are measured again by the kernel; one bin per measure takes whatever is left.
+    # A: GM on the tiny split (typed with the tiny recipe's VLAD model, dinov2s-b6-vlad-small); B: GM on
+    # the example split (typed with its own synthetic descriptors). Re-typed with A's model — its
+    # vocabulary fitted on B's map traversal — B's windows are measured again by the kernel; one bin per
+    # measure takes whatever is left.
     for name, split in (("tiny-gm", tiny_split), ("example-gm", EXAMPLE_SPLIT)):
         r = topobench("evaluate", split, "--mappers", "gm", "--model", "reference", "--out", runs / name, "--quiet")
         assert r.returncode == 0, r.stderr

@@ -420,9 +420,9 @@ def _check_reference_model(recipe: GeneratorRecipe, base, reference: Path) -> No
     what it is fitted with, a vocabulary or a PCA whitening; each split fits its own on traversals it does
     not evaluate)."""
     from topobench_sim.io.manifest import model_family
-    from topobench_sim.vpr.vlad import KIND, PatchModel
+    from topobench_sim.vpr.vlad import PatchModel, vocabulary_tag
 
-    ours = f"{base.id}+{KIND}{base.vocabulary_k}" if isinstance(base, PatchModel) else f"{base.id}+pw"
+    ours = f"{base.id}+{vocabulary_tag(base.vocabulary_k)}" if isinstance(base, PatchModel) else f"{base.id}+pw"
     theirs = model_family(recipe.matched_to["model"])
     if ours != theirs:
         raise InputError(reference, f"typed with {theirs}, the recipe types with {ours}",

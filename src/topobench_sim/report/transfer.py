@@ -87,9 +87,10 @@ def retyped(run: RunCases, family: str, progress: bool = True) -> RunCases:
     from topobench_sim.io.split_view import case_traversals, factor_sources, traversal_poses
     from topobench_sim.vpr.registry import name_of
     from topobench_sim.vpr.split_models import prepare_split_model
+    from topobench_sim.vpr.vlad import KIND
 
     base, _, kind = family.partition("+")
-    if kind not in ("", "pw") and not kind.startswith("vlad"):
+    if kind not in ("", "pw") and not kind.startswith(KIND):
         raise InputError(family, f"cannot re-type with a {kind} whitening",
                          "re-type with a PCA-whitened (pw) or a VLAD model")
     name = name_of(base)

@@ -43,6 +43,11 @@ class PatchModel(Protocol):
         ...
 
 
+def vocabulary_tag(k: int) -> str:
+    """'vlad32': what a vocabulary of k centres adds to a model's name and id (another k, another scale)."""
+    return f"{KIND}{k}"
+
+
 @dataclass(frozen=True)
 class Vocabulary:
     """k cluster centres (k, d) of the L2-normalised patch features of model `base_id`, fitted on
@@ -66,7 +71,7 @@ class Vocabulary:
     @property
     def tag(self) -> str:
         """'vlad32': the kind and k, as model names and ids carry them."""
-        return f"{KIND}{self.k}"
+        return vocabulary_tag(self.k)
 
     def save(self, path: Path) -> None:
         """Write the vocabulary as .npz (centres, base model id, the frames and seed it was fitted with)."""
