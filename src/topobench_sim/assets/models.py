@@ -15,11 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+import topobench_sim.exact as exact
 from topobench_sim.assets.library import CatalogModel, Library
 from topobench_sim.assets.obj import MeshPart, ObjMaterial, parse_mtl, read_obj
 from topobench_sim.io.atomic import write_bytes_atomic
 
-MESH_VERSION = 7  # bump when the processing below changes what a cached mesh holds
+MESH_VERSION = 8  # bump when the processing below changes what a cached mesh holds
 MAX_FACES = 1200  # the most faces a model keeps (quadric decimation above its budget, face_budget)
 MIN_AREA_KEPT = 0.85  # a decimation that loses more of a part's surface than this (thin shelves, legs) is undone
 MIN_OPACITY = 0.75  # parts more transparent than this (window glass) are left out
@@ -55,17 +56,17 @@ def _materials_of(library: Library, folder: str, default_mtl: str):
 def _stretch(parts: list[MeshPart], model: CatalogModel) -> list[MeshPart]:
     """Rotate, scale the box to the catalog size and move into the item frame (in place of copies)."""
     rot = np.array(model.rotation, float).reshape(3, 3)
-    allpos = np.concatenate([p.positions for p in parts]).astype(float) @ rot.T
+    allpos = exact.matmul(np.concatenate([p.positions for p in parts]).astype(float), rot.T)
     lo, hi = allpos.min(axis=0), allpos.max(axis=0)
     span = np.where(hi - lo > 1e-9, hi - lo, 1.0)
     scale = np.array([model.width, model.height, model.depth]) / span  # SH3D: x width, y height, z depth
     out = []
     for p in parts:
-        pos = (p.positions.astype(float) @ rot.T - lo) * scale
+        pos = (exact.matmul(p.positions.astype(float), rot.T) - lo) * scale
         pos[:, 0] -= model.width / 2
-        nor = (p.normals.astype(float) @ rot.T) / scale
+        nor = exact.matmul(p.normals.astype(float), rot.T) / scale
         nor /= np.maximum(np.linalg.norm(nor, axis=1, keepdims=True), 1e-12)
-        out.append(MeshPart(p.material, (pos @ TO_ITEM.T).astype(np.float32), (nor @ TO_ITEM.T).astype(np.float32),
+        out.append(MeshPart(p.material, exact.matmul(pos, TO_ITEM.T).astype(np.float32), exact.matmul(nor, TO_ITEM.T).astype(np.float32),
                             p.uvs, p.faces))
     return out
 

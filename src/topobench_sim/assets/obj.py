@@ -13,6 +13,8 @@ from typing import Callable
 
 import numpy as np
 
+import topobench_sim.exact as exact
+
 
 @dataclass(frozen=True)
 class ObjMaterial:
@@ -97,7 +99,7 @@ def _convex_fan(pts: np.ndarray) -> bool:
     for k in range(3, len(pts)):
         n = n + np.cross(pts[k - 1] - pts[0], pts[k] - pts[0])
     e = np.roll(pts, -1, axis=0) - pts
-    turns = np.cross(e, np.roll(e, -1, axis=0)) @ n
+    turns = exact.matmul(np.cross(e, np.roll(e, -1, axis=0)), n)
     return bool((turns >= -1e-12).all())
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import topobench_sim.exact as exact
 from topobench_sim.world.conditions import Lighting
 from topobench_sim.world.geometry import MeshBatch
 
@@ -150,7 +151,7 @@ def _sun(scene: RayScene, pos: np.ndarray, nor: np.ndarray, light: Lighting) -> 
         return np.zeros(len(pos))
     az, el = math.radians(light.sun_azimuth_deg), math.radians(light.sun_elevation_deg)
     s = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    cos_s = np.clip(nor @ s, 0.0, None)
+    cos_s = np.clip(exact.matmul(nor, s), 0.0, None)
     live = cos_s > 0
     out = np.zeros(len(pos))
     hits = scene.distance((pos + nor * EPS)[live], np.broadcast_to(s, (int(live.sum()), 3)))

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import topobench_sim.exact as exact
+
 LENS_KINDS: tuple[str, ...] = ("pinhole", "radial", "fisheye")
 
 # Brown–Conrady k1, k2 of cam0 of the EuRoC MAV dataset (a wide-angle MT9V034 robot camera, 752×480;
@@ -93,14 +95,14 @@ def camera_axes(yaw: float, pitch: float = 0.0) -> np.ndarray:
     if not pitch:
         return turn
     cp, sp = math.cos(pitch), math.sin(pitch)
-    return turn @ np.array([[cp, 0.0, -sp], [0.0, 1.0, 0.0], [sp, 0.0, cp]])
+    return exact.matmul(turn, np.array([[cp, 0.0, -sp], [0.0, 1.0, 0.0], [sp, 0.0, cp]]))
 
 
 def view_pose(view: View, x: float, y: float, z: float, yaw: float, pitch: float = 0.0) -> np.ndarray:
     """The 4×4 OpenGL camera-to-world pose (looking along −z, y up) of `view` for a robot camera at
     (x, y, z) heading `yaw` and pitched by `pitch` (rad, positive up; the whole camera, views and all,
     turns about its left axis) in the z-up world; the front view's is the robot camera's own."""
-    forward, left, up = (camera_axes(yaw, pitch) @ view.axes().T).T  # each of the view's axes in the world
+    forward, left, up = exact.matmul(camera_axes(yaw, pitch), view.axes().T).T  # each of the view's axes in the world
     pose = np.eye(4)
     pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = -left, up, -forward, (x, y, z)
     return pose
@@ -112,7 +114,7 @@ def view_rays(view: View) -> np.ndarray:
     f = view.focal_px
     x, y = np.meshgrid((np.arange(view.width) + 0.5 - view.width / 2) / f,
                        (np.arange(view.height) + 0.5 - view.height / 2) / f)
-    rays = np.stack([np.ones_like(x), -x, -y], axis=-1) @ view.axes()
+    rays = exact.matmul(np.stack([np.ones_like(x), -x, -y], axis=-1), view.axes())
     return rays / np.linalg.norm(rays, axis=-1, keepdims=True)
 
 
@@ -202,7 +204,7 @@ def _fisheye_table(lens: Lens, width: int, height: int) -> _Table:  # long: one 
     inside = coverage > 0
     # Each ray is drawn by the cube face it points at most (the major axis); faces nobody needs are left out.
     candidates = [View(n, y, p, 90.0, 1, 1) for n, y, p in _FACES]
-    dots = np.stack([dirs @ c.axes()[0] for c in candidates], axis=-1)
+    dots = np.stack([exact.matmul(dirs, c.axes()[0]) for c in candidates], axis=-1)
     face = np.argmax(dots, axis=-1)
     used = [k for k in range(len(candidates)) if np.any(inside & (face == k))]
     n = math.ceil(2 * f)  # face pixels per radian at its centre = n / 2 = the fisheye's f: no blur at the centre
@@ -214,7 +216,7 @@ def _fisheye_table(lens: Lens, width: int, height: int) -> _Table:  # long: one 
     map_y = np.full((height, width), _OUTSIDE, np.float32)
     for slot, k in enumerate(used):
         sel = inside & (face == k)
-        fwd, left, up = (dirs[sel] @ candidates[k].axes().T).T
+        fwd, left, up = exact.matmul(dirs[sel], candidates[k].axes().T).T
         map_x[sel] = size / 2 - (n / 2) * left / fwd - 0.5
         map_y[sel] = slot * size + size / 2 - (n / 2) * up / fwd - 0.5
     return _Table(views, map_x, map_y, coverage, theta, f)

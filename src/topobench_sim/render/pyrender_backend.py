@@ -18,6 +18,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 import numpy as np  # noqa: E402
 
+import topobench_sim.exact as exact  # noqa: E402
 from topobench_sim.errors import InputError  # noqa: E402
 from topobench_sim.render.atlas import MAX_LEVEL, AtlasPage, pack_atlas, page_batches, patch_mesh_frag  # noqa: E402
 from topobench_sim.render.base import CameraModel  # noqa: E402
@@ -316,8 +317,8 @@ class PyrenderRenderer:
         fwd = np.array([math.cos(heading), math.sin(heading)])
         left = np.array([-math.sin(heading + half), math.cos(heading + half)])
         right = np.array([math.sin(heading - half), -math.cos(heading - half)])
-        return (((flat @ fwd).max(axis=1) > -0.1) & ((flat @ -left).max(axis=1) > -0.1)
-                & ((flat @ -right).max(axis=1) > -0.1))
+        return ((exact.matmul(flat, fwd).max(axis=1) > -0.1) & (exact.matmul(flat, -left).max(axis=1) > -0.1)
+                & (exact.matmul(flat, -right).max(axis=1) > -0.1))
 
     def _cull_pitched(self, x: float, y: float, z: float, yaw: float, view, pitch: float) -> np.ndarray:
         """The chunks a view of a pitched camera may see. Its frustum is the cone of its four corner

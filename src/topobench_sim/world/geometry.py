@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import topobench_sim.exact as exact
+
 
 @dataclass(frozen=True)
 class Box:
@@ -32,7 +34,7 @@ class Box:
         hx, hy = self.size[0] / 2, self.size[1] / 2
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-        return local @ np.array([[c, s], [-s, c]]) + np.array(self.center[:2])
+        return exact.matmul(local, np.array([[c, s], [-s, c]])) + np.array(self.center[:2])
 
 
 # Per face: outward normal and the two in-plane axes (u, v) in box coordinates.

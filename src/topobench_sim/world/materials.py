@@ -12,6 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
+import topobench_sim.exact as exact
 from topobench_sim.world.textures import SIZE, TextureSpec, make_texture
 
 
@@ -67,7 +68,7 @@ def material_image(spec: MaterialSpec, assets=None) -> np.ndarray:
     lib = assets.libraries[spec.library]
     img = _library_image(str(lib.path), lib.sha256, spec.image).astype(np.float32)
     if spec.grey:
-        lum = img @ np.array([0.299, 0.587, 0.114], np.float32)
+        lum = exact.matmul(img, np.array([0.299, 0.587, 0.114], np.float32))
         img = np.repeat((lum / max(float(lum.mean()), 1.0) * 255.0)[..., None], 3, axis=2)
     if spec.detail != 1.0:
         mean = img.reshape(-1, 3).mean(axis=0)

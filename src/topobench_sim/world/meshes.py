@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+import topobench_sim.exact as exact
 from topobench_sim.world.geometry import _FACES, Box, MeshBatch, boxes_to_batch, group_by_material
 
 
@@ -15,19 +16,19 @@ def _face_grid(b: Box, normal, u_ax, v_ax, max_edge: float) -> MeshBatch:
     """One face of a box as a grid of quads no longer than `max_edge`, UVs as boxes_to_batch makes them."""
     half = np.array(b.size, float) / 2
     nrm, u, v = (np.array(a, float) for a in (normal, u_ax, v_ax))
-    hu, hv = float(np.abs(u) @ half), float(np.abs(v) @ half)
+    hu, hv = float(exact.matmul(np.abs(u), half)), float(exact.matmul(np.abs(v), half))
     nu, nv = max(1, math.ceil(2 * hu / max_edge)), max(1, math.ceil(2 * hv / max_edge))
     su, sv = np.linspace(-1.0, 1.0, nu + 1), np.linspace(-1.0, 1.0, nv + 1)
     gu, gv = np.meshgrid(su, sv, indexing="ij")
     local = nrm * half + gu[..., None] * hu * u + gv[..., None] * hv * v
     c, s = math.cos(b.yaw), math.sin(b.yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    pos = local.reshape(-1, 3) @ rot.T + np.array(b.center)
+    pos = exact.matmul(local.reshape(-1, 3), rot.T) + np.array(b.center)
     uv = np.stack([gu.ravel() * hu, gv.ravel() * hv], axis=1) / b.tile + 0.5
     idx = np.arange((nu + 1) * (nv + 1)).reshape(nu + 1, nv + 1)
     a, bb, cc, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
     faces = np.concatenate([np.stack([a, bb, cc], 1), np.stack([a, cc, d], 1)])
-    nor = np.broadcast_to(rot @ nrm, pos.shape)
+    nor = np.broadcast_to(exact.matmul(rot, nrm), pos.shape)
     return MeshBatch(pos.astype(np.float32), np.ascontiguousarray(nor, np.float32), uv.astype(np.float32),
                      faces.astype(np.int64))
 
@@ -66,10 +67,10 @@ def piece_batches(assets, pieces) -> dict[str, MeshBatch]:
     for p in pieces:
         mesh = model_mesh_of(assets, p.model)
         m = p.matrix(mesh.size)
-        normal_m = np.linalg.inv(m[:3, :3]).T
+        normal_m = exact.inv3(m[:3, :3]).T
         for name, part in piece_materials(assets, p):
-            pos = part.positions.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
-            nor = part.normals.astype(np.float64) @ normal_m.T
+            pos = exact.matmul(part.positions.astype(np.float64), m[:3, :3].T) + m[:3, 3]
+            nor = exact.matmul(part.normals.astype(np.float64), normal_m.T)
             nor /= np.maximum(np.linalg.norm(nor, axis=1, keepdims=True), 1e-12)
             faces = part.faces.astype(np.int64)
             if np.linalg.det(m[:3, :3]) < 0:

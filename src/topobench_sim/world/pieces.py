@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import topobench_sim.exact as exact
+
 
 @dataclass(frozen=True)
 class Piece:
@@ -40,14 +42,14 @@ class Piece:
         w, d, _ = self.size
         local = np.array([[-w / 2, 0.0], [w / 2, 0.0], [w / 2, d], [-w / 2, d]])
         c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return local @ np.array([[c, s], [-s, c]]) + np.array([self.x, self.y])
+        return exact.matmul(local, np.array([[c, s], [-s, c]])) + np.array([self.x, self.y])
 
     def matrix(self, model_size: tuple[float, float, float]) -> np.ndarray:
         """4×4 transform from the model mesh's item frame (at its catalog size) to the world."""
         scale = np.array(self.size, float) / np.maximum(np.array(model_size, float), 1e-9)
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         m = np.eye(4)
-        m[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.diag(scale)
+        m[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) * scale  # times diag(scale): each column scaled
         m[:3, 3] = (self.x, self.y, self.z)
         return m
 
