@@ -197,3 +197,11 @@ def test_verify_does_not_fall_back_quietly_when_a_world_cannot_be_rebuilt(tiny_s
     (split_dir / "split.json").write_text(json.dumps(doc))
     out, _ = verify_split(split_dir)
     assert any("straight line only" in line for line in out) and not any("measured afresh" in line for line in out), out
+
+
+def test_a_generated_split_records_what_computed_it(tiny_split):
+    from topobench_sim.io.generation_report import read_generation_report
+
+    built = read_generation_report(tiny_split).details["built_with"]
+    assert built["numpy"] == np.__version__ and built["machine"] and built["cpu"]
+    assert {"onnxruntime", "opencv-python-headless", "pyrender", "trimesh", "openblas_core"} <= set(built)

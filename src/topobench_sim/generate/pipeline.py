@@ -33,6 +33,7 @@ from topobench_sim.generate.units import RenderUnit, environment, run_units, tou
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
 from topobench_sim.io.manifest import manifest
+from topobench_sim.io.results import numeric_stack
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams
@@ -499,7 +500,8 @@ def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dic
                  "bands": {k: [lo, hi if np.isfinite(hi) else None] for k, (lo, hi) in recipe.bands.items()},
                  "rounds": pool.rounds,
                  "fragile": {"tolerance": {"score": TOLERANCE.score, "ratio": TOLERANCE.ratio},
-                             "windows": dict(sorted(pool.fragile.items())), "cases": fragile}})
+                             "windows": dict(sorted(pool.fragile.items())), "cases": fragile},
+                 "built_with": numeric_stack()})
     if recipe.strata:
         fill = band_fill(recipe.strata, cases)
         report.details["match"] = {**recipe.matched_to, "strata": fill, "unfilled": unfilled_bands(fill)}
