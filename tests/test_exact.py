@@ -38,4 +38,3 @@ def test_inv3_inverts():
         assert np.allclose(exact.inv3(m), np.linalg.inv(m), atol=1e-9)
     scale = np.diag([0.5, 2.0, 1.25])
     assert np.array_equal(exact.inv3(scale), np.diag([2.0, 0.5, 0.8]))
-

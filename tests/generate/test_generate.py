@@ -204,4 +204,5 @@ def test_a_generated_split_records_what_computed_it(tiny_split):
 
     built = read_generation_report(tiny_split).details["built_with"]
     assert built["numpy"] == np.__version__ and built["machine"] and built["cpu"]
-    assert {"onnxruntime", "opencv-python-headless", "pyrender", "trimesh", "openblas_core"} <= set(built)
+    assert built["onnxruntime"] and built["pyrender"] and built["trimesh"] and built["opencv"]
+    assert {"numpy_simd", "openblas_core"} <= set(built)  # None where this NumPy cannot say

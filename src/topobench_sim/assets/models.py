@@ -66,8 +66,8 @@ def _stretch(parts: list[MeshPart], model: CatalogModel) -> list[MeshPart]:
         pos[:, 0] -= model.width / 2
         nor = exact.matmul(p.normals.astype(float), rot.T) / scale
         nor /= np.maximum(np.linalg.norm(nor, axis=1, keepdims=True), 1e-12)
-        out.append(MeshPart(p.material, exact.matmul(pos, TO_ITEM.T).astype(np.float32), exact.matmul(nor, TO_ITEM.T).astype(np.float32),
-                            p.uvs, p.faces))
+        item_pos, item_nor = exact.matmul(pos, TO_ITEM.T), exact.matmul(nor, TO_ITEM.T)
+        out.append(MeshPart(p.material, item_pos.astype(np.float32), item_nor.astype(np.float32), p.uvs, p.faces))
     return out
 
 

@@ -32,8 +32,8 @@ from topobench_sim.generate.recipe import GeneratorRecipe, load_generator, match
 from topobench_sim.generate.units import RenderUnit, environment, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
+from topobench_sim.io.host import numeric_stack
 from topobench_sim.io.manifest import manifest
-from topobench_sim.io.results import numeric_stack
 from topobench_sim.io.split import write_split_files
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams

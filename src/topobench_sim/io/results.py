@@ -65,44 +65,6 @@ def stable_provenance(seed: int | None, inputs: dict[str, str]) -> dict:
             "seed": seed, "inputs": inputs}
 
 
-def numeric_stack() -> dict:
-    """The processor and the versions of what computes pixels and numbers (NumPy, OpenBLAS's kernel
-    family, onnxruntime, OpenCV, the renderer): what another host needs to compare when a
-    regeneration is not identical (docs/protocol.md, "Reproducing a split")."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    cpu = platform.processor()
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                   if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    doc = {"cpu": cpu, "machine": platform.machine(), "python": platform.python_version()}
-    for dist in ("numpy", "scipy", "onnxruntime", "opencv-python-headless", "pyrender", "trimesh", "PyOpenGL"):
-        try:
-            doc[dist] = version(dist)
-        except PackageNotFoundError:
-            doc[dist] = None
-    doc["openblas_core"] = _openblas_core()
-    return doc
-
-
-def _openblas_core() -> str | None:
-    """The kernel family NumPy's bundled OpenBLAS picked for this processor (None where it cannot say)."""
-    import ctypes
-
-    libs = sorted((Path(np.__file__).parent.parent / "numpy.libs").glob("lib*openblas*.so*"))
-    for lib in libs:
-        for symbol in ("scipy_openblas_get_corename64_", "scipy_openblas_get_corename", "openblas_get_corename"):
-            try:
-                fn = getattr(ctypes.CDLL(str(lib)), symbol)
-            except (OSError, AttributeError):
-                continue
-            fn.restype = ctypes.c_char_p
-            return fn().decode("ascii", "replace")
-    return None
-
-
 def run_record(started: float, mapper_s: dict[str, float] | None = None) -> dict:
     """The per-run facts that do vary: host, start time, wall time (and each mapper's wall seconds)."""
     doc = {"host": platform.node(), "python": platform.python_version(), "cpus": os.cpu_count(),
