@@ -38,3 +38,22 @@ def test_inv3_inverts():
         assert np.allclose(exact.inv3(m), np.linalg.inv(m), atol=1e-9)
     scale = np.diag([0.5, 2.0, 1.25])
     assert np.array_equal(exact.inv3(scale), np.diag([2.0, 0.5, 0.8]))
+
+
+def test_det_rigid_inverse_norm_and_convolve_agree_with_numpy():
+    rng = np.random.default_rng(5)
+    m = rng.normal(size=(3, 3))
+    assert np.isclose(exact.det3(m), np.linalg.det(m))
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = q, rng.normal(size=3)
+    assert np.allclose(exact.rigid_inverse(pose) @ pose, np.eye(4), atol=1e-12)
+    x = rng.normal(size=50)
+    assert np.isclose(exact.norm(x), np.linalg.norm(x)) and exact.norm(np.zeros(0)) == 0.0
+    assert exact.norm(x) == float(np.sqrt(sum(float(v) * float(v) for v in x)))  # first to last, in float64
+    a, k = rng.normal(size=40), rng.normal(size=7)
+    for mode in ("full", "valid"):
+        got = exact.convolve(a, k, mode)
+        assert got.shape == np.convolve(a, k, mode).shape and np.allclose(got, np.convolve(a, k, mode), atol=1e-12)
+    # each output the sum over the kernel first to last, one float at a time
+    assert exact.convolve(a, k, "valid")[3] == _brute(a[3:10][None], k[::-1].copy())[0]

@@ -53,6 +53,7 @@ def _offscreen(width: int, height: int, atlas_shader: bool = False):
             ctx._renderer._program_cache = _atlas_program_cache_class()()  # pyrender has no public hook for this
             ctx._renderer._read_main_framebuffer = _colour_reader(ctx._renderer)
             ctx._renderer._sorted_mesh_nodes = _near_first
+            ctx._renderer._get_camera_matrices = _exact_view(ctx._renderer)
         _CONTEXTS[key] = ctx
     return _CONTEXTS[key]
 
@@ -62,9 +63,25 @@ def _near_first(scene):
     the depth test before they are shaded. Ties keep the order the meshes were added in."""
     cam = scene.get_pose(scene.main_camera_node)[:3, 3]
     centre = {n: getattr(n, "centre", n.translation) for n in scene.mesh_nodes}
-    nodes = sorted(scene.mesh_nodes, key=lambda n: (n.mesh.is_transparent, float(np.linalg.norm(centre[n] - cam)),
+    nodes = sorted(scene.mesh_nodes, key=lambda n: (n.mesh.is_transparent, exact.norm(centre[n] - cam),
                                                     getattr(n, "order", 0)))
     return nodes
+
+
+def _exact_view(renderer):
+    """pyrender's view and projection matrices, the view inverted from the pose the camera was given
+    (`exact_pose`) rather than from pyrender's copy of it, which goes through a quaternion
+    (`np.linalg.eigh`) and back, then `np.linalg.inv`: LAPACK and BLAS kernels chosen per processor."""
+    fallback = renderer._get_camera_matrices
+
+    def matrices(scene):
+        node = scene.main_camera_node
+        pose = getattr(node, "exact_pose", None)
+        if pose is None:
+            return fallback(scene)
+        return exact.rigid_inverse(pose), node.camera.get_projection_matrix(width=renderer.viewport_width,
+                                                                            height=renderer.viewport_height)
+    return matrices
 
 
 COLOUR_ONLY = 1 << 20  # a render flag pyrender does not use: read back the colour buffer alone
@@ -275,7 +292,7 @@ class PyrenderRenderer:
             direction = -np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
             z = -direction  # a directional light shines along its node's −z
             x = np.cross([0.0, 0.0, 1.0], z) if abs(z[2]) < 0.999 else np.array([1.0, 0.0, 0.0])
-            x /= np.linalg.norm(x)
+            x /= exact.norm(x)
             pose = np.eye(4)
             pose[:3, 0], pose[:3, 1], pose[:3, 2] = x, np.cross(z, x), z
             self.scene.add(pyrender.DirectionalLight(color=np.array(light.sun_colour), intensity=light.sun_intensity),
@@ -384,7 +401,8 @@ class PyrenderRenderer:
                 else:
                     self._cull(x, y, z, yaw, view)
                 self.scene.main_camera_node = node
-                self.scene.set_pose(node, view_pose(view, x, y, z, yaw, pitch))
+                node.exact_pose = view_pose(view, x, y, z, yaw, pitch)  # the view matrix comes from it (_exact_view)
+                self.scene.set_pose(node, node.exact_pose)
                 colour, dep = ctx.render(self.scene, flags)
                 images.append(np.ascontiguousarray(colour[:, :, :3]))
             colours.append(images[0] if self.camera.lens.kind == "pinhole" else

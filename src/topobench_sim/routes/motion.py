@@ -17,6 +17,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt, gaussian_filter1d, grey_erosion
 from scipy.special import ndtr
 
+import topobench_sim.exact as exact
 from topobench_sim.routes.plan import Route, RouteSpec, planned_path, regions_of
 from topobench_sim.world.layouts import RES
 
@@ -112,7 +113,7 @@ def smooth_noise(rng: np.random.Generator, n: int, step: float, length: float) -
     correlation exp(−d²/2ℓ²), ℓ = `length` (in the unit of `step`): white noise convolved with a
     Gaussian of σ = ℓ/√2, with enough noise on either side that the ends are as random as the middle."""
     width = length / math.sqrt(2) / step
-    return np.convolve(rng.standard_normal(n + 2 * _half(width)), _kernel(width), mode="valid")
+    return exact.convolve(rng.standard_normal(n + 2 * _half(width)), _kernel(width), mode="valid")
 
 
 def clearance_map(free: np.ndarray) -> np.ndarray:
@@ -216,9 +217,9 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
     impulse[len(impulse) // 2] = 1.0
     for _ in range(PASSES):
         impulse = _smooth(impulse, each)
-    gain = float(np.linalg.norm(np.convolve(impulse, _kernel(first / STEP))))
-    u = params.lateral_sigma / gain * np.convolve(rng.standard_normal(len(pts) + 2 * _half(first / STEP)),
-                                                  _kernel(first / STEP), mode="valid")
+    gain = exact.norm(exact.convolve(impulse, _kernel(first / STEP)))
+    u = params.lateral_sigma / gain * exact.convolve(rng.standard_normal(len(pts) + 2 * _half(first / STEP)),
+                                                     _kernel(first / STEP), mode="valid")
     reach = max(float(np.max(np.abs(u), initial=0.0)), STEP)
     lo, hi, _ = _room(free, clear, pts, normal, reach, params.clearance)
     turn = np.diff(heading)

@@ -73,7 +73,7 @@ def piece_batches(assets, pieces) -> dict[str, MeshBatch]:
             nor = exact.matmul(part.normals.astype(np.float64), normal_m.T)
             nor /= np.maximum(np.linalg.norm(nor, axis=1, keepdims=True), 1e-12)
             faces = part.faces.astype(np.int64)
-            if np.linalg.det(m[:3, :3]) < 0:
+            if exact.det3(m[:3, :3]) < 0:
                 faces = faces[:, ::-1]
             groups.setdefault(name, []).append(MeshBatch(pos.astype(np.float32), nor.astype(np.float32), part.uvs, faces))
     return {name: concat(groups[name]) for name in sorted(groups)}
