@@ -16,14 +16,10 @@ def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a, b = np.asarray(a), np.asarray(b)
     if a.shape[-1] != b.shape[0] or b.ndim > 2:
         raise ValueError(f"matmul: shapes {a.shape} and {b.shape} do not chain")
-    if b.ndim == 1:
-        out = a[..., 0] * b[0]
-        for k in range(1, len(b)):
-            out = out + a[..., k] * b[k]
-        return out
-    out = a[..., 0, None] * b[0]
+    col = (lambda k: a[..., k]) if b.ndim == 1 else (lambda k: a[..., k, None])  # a's k-th column, shaped to b[k]
+    out = col(0) * b[0]
     for k in range(1, b.shape[0]):
-        out = out + a[..., k, None] * b[k]
+        out = out + col(k) * b[k]
     return out
 
 
