@@ -1,12 +1,14 @@
 """PBU with other rules for what its "not mapped" state scores (docs/baselines.md, "A new place on the
-row's own scale"): the fixed similarity s_new, or the keyframe's row — mean + z sd, or median + z robust
-sd (1.4826 · MAD) — run on one split beside each other through the Python API; prints Table II.
+row's own scale" and "on the map's own scale"): the fixed similarity s_new, the keyframe's row — mean +
+z sd, or median + z robust sd (1.4826 · MAD) — or the map (`map:Q`: quantile Q of each map keyframe's
+best similarity to map nodes more than w_u keyframes away), run on one split beside each other through
+the Python API; prints Table II.
 
-    python scripts/pbu-new-state.py SPLIT fixed:0.25,mean:2,med:1.5 [JOBS]
+    python scripts/pbu-new-state.py SPLIT fixed:0.25,mean:2,med:1.5,map:0 [JOBS]
 """
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -16,11 +18,16 @@ from topobench_sim.mappers.learned import BeliefUpdate
 
 @dataclass(frozen=True)
 class NewStatePBU(BeliefUpdate):
-    """The shipped PBU whose new state scores by `rule` ("fixed", "mean", "med") with value `z`."""
+    """The shipped PBU whose new state scores by `rule` ("fixed", "mean", "med", "map") with value `z`."""
 
     rule: str = "fixed"
     z: float = 0.25
     name: str = "pbu-variant"
+
+    def run(self, view, taus):  # noqa: D102
+        if self.rule != "map":
+            return super().run(view, taus)
+        return replace(self, rule="fixed", z=map_new_score(view, self.w_u, self.z)).run(view, taus)
 
     def _likelihood(self, q: np.ndarray) -> np.ndarray:
         if self.rule == "fixed":
@@ -32,6 +39,17 @@ class NewStatePBU(BeliefUpdate):
             s_new = float(np.mean(q) + self.z * np.std(q))
         s = np.r_[q, s_new]
         return np.exp(self.kappa * (s - s.max()))
+
+
+def map_new_score(view, w_u: int, q: float) -> float:
+    """Quantile q of what a map place scores against the map's other places: per map keyframe its best
+    similarity to a map node more than w_u keyframes away (nodes the belief does not count as near)."""
+    d = view.desc[: view.n_map]
+    s = d @ d.T
+    i = np.arange(view.n_map)
+    s[np.abs(i[:, None] - i[None, :]) <= w_u] = -np.inf
+    best = s.max(axis=1)
+    return float(np.quantile(best[np.isfinite(best)], q))
 
 
 def main() -> None:
