@@ -89,7 +89,7 @@ def test_lloyd_equals_the_loop_from_the_same_start(seed):
     start = seed_centres(x, 3, seed)
     fast = lloyd(x, start)
     slow, labels = brute_lloyd(x, start)
-    np.testing.assert_allclose(fast, slow, atol=1e-12)
+    np.testing.assert_array_equal(fast, slow)  # bit for bit: each centre's rows are summed in row order
     assert assign(x, fast).tolist() == labels
 
 

@@ -138,20 +138,22 @@ def assign(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
 def lloyd(x: np.ndarray, centres: np.ndarray, max_iterations: int = MAX_ITERATIONS) -> np.ndarray:
     """Lloyd steps from `centres` on unit rows `x`: each row to the centre of highest cosine, each centre
     the mean of its rows, until no assignment changes. A centre left empty takes the row that is
-    worst served by its own centre."""
-    k = len(centres)
-    labels = np.full(len(x), -1)
+    worst served by its own centre. A centre's sum adds its rows one after another in row order (the
+    definition's order, whatever the machine), by a product with the sparse row-membership matrix."""
+    import scipy.sparse
+
+    k, n = len(centres), len(x)
+    labels = np.full(n, -1)
+    rows = np.arange(n)
     for _ in range(max_iterations):
         new = assign(x, centres)
         if np.array_equal(new, labels):
             break
         labels = new
         counts = np.bincount(labels, minlength=k)
-        order = np.argsort(labels, kind="stable")
-        starts = np.searchsorted(labels[order], np.arange(k))
-        sums = np.zeros_like(centres)
+        members = scipy.sparse.csr_matrix((np.ones(n), (labels, rows)), shape=(k, n))
+        sums = np.asarray(members @ x, dtype=np.float64)
         used = counts > 0
-        sums[used] = np.add.reduceat(x[order], starts[used], axis=0)
         if not used.all():
             served = np.sum(x * _unit_rows(centres)[labels], axis=1)
             for j, worst in zip(np.flatnonzero(~used), np.argsort(served, kind="stable")):
