@@ -34,17 +34,19 @@ TOURS = (vq.TOURS[0], vq.TOURS[2])  # day (the map) and night from the other end
 CONFIGS = ((7, (126, 168), 32, "dinov2s-b7-vlad, the mapping model"), (6, (140, 182), 16, "dinov2s-b6-vlad, the typing model"))
 
 
-def render_fisheye(work: Path) -> list[Path]:
-    """The held-out worlds through a 180° equidistant fisheye at 160×120 (the corridor's image size;
-    its circle touches top and bottom), unless on disk."""
+def render_fisheye(work: Path, fov: float = 180.0, circle: float = 1.0) -> list[Path]:
+    """The held-out worlds through an equidistant fisheye at 160×120 (the corridor's image size), unless
+    on disk: by default 180° with its circle touching top and bottom; the corridor's own is wider than
+    the frame (corridor-long draws it at 185°, circle 1.25)."""
     dirs = []
+    label = "fisheye" if (fov, circle) == (180.0, 1.0) else f"fisheye-{fov:g}-{circle:g}"
     for name in vq.SCENES:
         scene = load_recipe(vq.ROOT / "scenes" / f"{name}.yaml")
         scene = replace(scene, seed=scene.seed + vq.HELDOUT_OFFSET,
-                        camera=replace(scene.camera, width=160, height=120, lens=Lens("fisheye", 180.0, circle=1.0)))
+                        camera=replace(scene.camera, width=160, height=120, lens=Lens("fisheye", fov, circle=circle)))
         world = None
         for t in TOURS:
-            out = work / "fisheye" / f"{scene.name}-{t.label}"
+            out = work / label / f"{scene.name}-{t.label}"
             dirs.append(out)
             if (out / "frames.csv").is_file():
                 continue
@@ -92,7 +94,8 @@ def main() -> None:
                 "160×120": degraded(rendered, work, True, False),
                 "grey": degraded(rendered, work, False, True),
                 "160×120 grey": degraded(rendered, work, True, True),
-                "160×120 fisheye 180°": render_fisheye(work)}
+                "160×120 fisheye 180°, circle 1.0": render_fisheye(work),
+                "160×120 fisheye 185°, circle 1.25 (the corridor's kind)": render_fisheye(work, 185.0, 1.25)}
     images = {"corridor-ref": sorted((vq.CORRIDOR / "ref").glob("*.jpg")),
               "corridor-query": sorted((vq.CORRIDOR / "query").glob("*.jpg"))}
     for i, dirs in enumerate(variants.values()):
