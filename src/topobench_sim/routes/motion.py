@@ -112,7 +112,11 @@ def smooth_noise(rng: np.random.Generator, n: int, step: float, length: float) -
     """n samples, `step` apart, of a stationary unit-variance Gaussian process with squared-exponential
     correlation exp(−d²/2ℓ²), ℓ = `length` (in the unit of `step`): white noise convolved with a
     Gaussian of σ = ℓ/√2, with enough noise on either side that the ends are as random as the middle."""
-    width = length / math.sqrt(2) / step
+    return _filtered_noise(rng, n, length / math.sqrt(2) / step)
+
+
+def _filtered_noise(rng: np.random.Generator, n: int, width: float) -> np.ndarray:
+    """n samples of white noise through `_kernel(width)`, drawn with margin enough for a full window at each end."""
     return exact.convolve(rng.standard_normal(n + 2 * _half(width)), _kernel(width), mode="valid")
 
 
@@ -218,8 +222,7 @@ def lateral_offsets(free: np.ndarray, pts: np.ndarray, heading: np.ndarray, para
     for _ in range(PASSES):
         impulse = _smooth(impulse, each)
     gain = exact.norm(exact.convolve(impulse, _kernel(first / STEP)))
-    u = params.lateral_sigma / gain * exact.convolve(rng.standard_normal(len(pts) + 2 * _half(first / STEP)),
-                                                     _kernel(first / STEP), mode="valid")
+    u = params.lateral_sigma / gain * _filtered_noise(rng, len(pts), first / STEP)
     reach = max(float(np.max(np.abs(u), initial=0.0)), STEP)
     lo, hi, _ = _room(free, clear, pts, normal, reach, params.clearance)
     turn = np.diff(heading)
