@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import shutil
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,12 +22,8 @@ import numpy as np
 import vpr_quality as vq
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.render.lens import Lens
-from topobench_sim.render.traversal import write_rendered_traversal
-from topobench_sim.routes import RouteSpec, plan_route
-from topobench_sim.routes.plan import nearest_first
 from topobench_sim.vpr.split_models import VOCABULARY_FRAMES, spread
 from topobench_sim.vpr.whitening import same_place_pairs
-from topobench_sim.world import GeodesicOracle, build_world, load_recipe
 
 TOURS = (vq.TOURS[0], vq.TOURS[2])  # day (the map) and night from the other end
 CONFIGS = ((7, (126, 168), 32, "dinov2s-b7-vlad, the mapping model"), (6, (140, 182), 16, "dinov2s-b6-vlad, the typing model"))
@@ -38,27 +33,9 @@ def render_fisheye(work: Path, fov: float = 180.0, circle: float = 1.0) -> list[
     """The held-out worlds through an equidistant fisheye at 160×120 (the corridor's image size), unless
     on disk: by default 180° with its circle touching top and bottom; the corridor's own is wider than
     the frame (corridor-long draws it at 185°, circle 1.25)."""
-    dirs = []
     label = "fisheye" if (fov, circle) == (180.0, 1.0) else f"fisheye-{fov:g}-{circle:g}"
-    for name in vq.SCENES:
-        scene = load_recipe(vq.ROOT / "scenes" / f"{name}.yaml")
-        scene = replace(scene, seed=scene.seed + vq.HELDOUT_OFFSET,
-                        camera=replace(scene.camera, width=160, height=120, lens=Lens("fisheye", fov, circle=circle)))
-        world = None
-        for t in TOURS:
-            out = work / label / f"{scene.name}-{t.label}"
-            dirs.append(out)
-            if (out / "frames.csv").is_file():
-                continue
-            if world is None:
-                world = build_world(scene)
-                oracle = GeodesicOracle(world.free)
-                ids = [r.id for r in world.plan.regions]
-            seed = vq.HELDOUT_OFFSET + t.route_seed
-            route = plan_route(world, oracle, RouteSpec(tuple(nearest_first(world, ids, ids[-1 if t.reverse else 0])),
-                                                        t.spacing, seed=seed))
-            write_rendered_traversal(world, route, replace(t.condition, seed=seed), out, seed=seed)
-    return dirs
+    camera = {"width": 160, "height": 120, "lens": Lens("fisheye", fov, circle=circle)}
+    return vq.render_worlds(work, vq.HELDOUT_OFFSET, TOURS, camera, label)
 
 
 def degraded(dirs: list[Path], work: Path, small: bool, grey: bool) -> list[Path]:

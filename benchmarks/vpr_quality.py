@@ -72,15 +72,19 @@ TOURS = (Tour("day", Condition("day"), 0.75, False, 1),
 SCENES = ("apartment", "corridor-long", "corridor-rooms", "office-cubicles", "tiny-corridor")
 
 
-def render_worlds(work: Path, offset: int, tours: tuple[Tour, ...] = TOURS) -> list[Path]:
-    """Render each of SCENES at seed + offset under each tour's condition, unless already on disk;
-    the traversal folders."""
+def render_worlds(work: Path, offset: int, tours: tuple[Tour, ...] = TOURS, camera: dict | None = None,
+                  folder: str = "traversals") -> list[Path]:
+    """Render each of SCENES at seed + offset under each tour's condition, unless already on disk,
+    into work/folder; the traversal folders. `camera`: fields of each scene's camera to replace
+    (e.g. width, height, lens), the rest kept."""
     dirs = []
     for path in (ROOT / "scenes" / f"{name}.yaml" for name in SCENES):
         scene = load_recipe(path)
+        if camera:
+            scene = replace(scene, camera=replace(scene.camera, **camera))
         world = None
         for t in tours:
-            out = work / "traversals" / f"{scene.name}-{t.label}"
+            out = work / folder / f"{scene.name}-{t.label}"
             dirs.append(out)
             if (out / "frames.csv").is_file():
                 continue
