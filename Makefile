@@ -37,11 +37,12 @@ demo: assets
 	$(BIN)/topobench inspect $(DEMO_OUT)/run --failures --mapper gm --out $(DEMO_OUT)/failures-gm.rrd --force
 	$(BIN)/topobench report $(DEMO_OUT)/run --out $(DEMO_OUT)/report --force
 
+# OpenBLAS gets one thread in each test worker, as every topobench command gives it (cli.py).
 test: assets
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup
 
 test-fast: assets
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow"
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow"
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

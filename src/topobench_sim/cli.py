@@ -55,8 +55,22 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def one_blas_thread(environ=os.environ) -> None:
+    """Give numpy's and scipy's OpenBLAS one thread in this command's processes (set before either is
+    imported; spawned workers inherit it), unless the environment names a count. The heavy work already
+    runs on thread pools of its own (onnxruntime, llvmpipe) or in `--jobs` processes, and OpenBLAS's
+    threads busy-wait after every small product beside them: on 2 cores they cost the demo's
+    generation 13 % and its evaluation 20–35 % of wall time, for the same bytes (docs/performance.md)."""
+    if not any(environ.get(name) for name in BLAS_THREADS):
+        environ["OPENBLAS_NUM_THREADS"] = "1"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script."""
+    one_blas_thread()
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = build_parser(argv).parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
