@@ -16,10 +16,14 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
+from topobench_sim.cli import one_blas_thread
 
-from topobench_sim.errors import InputError
-from topobench_sim.vpr import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL, available, get_model
+one_blas_thread()  # as every topobench command runs (before numpy loads): the figures are what generate gets
+
+import numpy as np  # noqa: E402
+
+from topobench_sim.errors import InputError  # noqa: E402
+from topobench_sim.vpr import DEFAULT_MAPPING_MODEL, DEFAULT_MODEL, available, get_model  # noqa: E402
 
 BATCHES = (1, 4, 16)
 

@@ -6,6 +6,7 @@ line. (A real cluster of two node processes: tests/test_executor_nodes.py.)"""
 import os
 import signal
 import socket
+import time
 from pathlib import Path
 
 import pytest
@@ -48,11 +49,63 @@ def test_local_pool_raises_the_tasks_own_error():
         run_tasks(square_or_fail, [1, -1, 2], Executor("local", 2), label="t", unit="task", progress=False)
 
 
+def wait_for(marker: str) -> str:
+    """Finish only once `marker` exists: a task that can end only if an earlier result was taken in first."""
+    deadline = time.monotonic() + 60
+    while not Path(marker).exists():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"{marker} never came")
+        time.sleep(0.05)
+    return "waited"
+
+
+@pytest.mark.parametrize("executor", [Executor("local", 1), Executor("local", 2)])
+def test_each_result_is_handed_over_as_it_arrives(executor, tmp_path):
+    seen = []
+    results = run_tasks(square_or_fail, TASKS, executor, label="t", unit="task", progress=False,
+                        on_result=lambda i, r: seen.append((i, r)))
+    assert results == [x * x for x in TASKS] and sorted(seen) == list(enumerate(results))
+
+
+def test_a_result_is_handed_over_while_the_workers_go_on(tmp_path):
+    # The second task ends only after the first task's result has been taken in (the callback writes its
+    # marker): had the callbacks waited for the last task, it would never end.
+    marker = tmp_path / "first-result-taken"
+    tasks = [(square_or_fail, 3), (wait_for, str(marker))]
+    got = run_tasks(call, tasks, Executor("local", 2), label="t", unit="task", progress=False,
+                    on_result=lambda i, r: i == 0 and marker.write_text(str(r)))
+    assert got == [9, "waited"]
+
+
+def test_a_failing_callback_starts_no_more_tasks(tmp_path):
+    def stop(i, r):
+        raise InputError("callback", "stops the run")
+
+    with pytest.raises(InputError, match="stops the run"):
+        run_tasks(call, [(touch, str(tmp_path / f"t{i}")) for i in range(40)], Executor("local", 2), label="t",
+                  unit="task", progress=False, on_result=stop)
+    assert len(list(tmp_path.iterdir())) < 40
+
+
+def call(task):
+    fn, arg = task
+    return fn(arg)
+
+
+def touch(path: str) -> str:
+    time.sleep(0.05)
+    Path(path).touch()
+    return path
+
+
 @pytest.mark.slow
 def test_ray_executor_on_a_local_instance():
     pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
     ray_ex = Executor("ray", 2)
-    assert run_tasks(square_or_fail, TASKS, ray_ex, label="t", unit="task", progress=False) == [x * x for x in TASKS]
+    seen = []
+    assert run_tasks(square_or_fail, TASKS, ray_ex, label="t", unit="task", progress=False,
+                     on_result=lambda i, r: seen.append((i, r))) == [x * x for x in TASKS]
+    assert sorted(seen) == [(x, x * x) for x in TASKS]
     with pytest.raises(InputError, match="field 'x': negative") as info:
         run_tasks(square_or_fail, [1, -1], ray_ex, label="t", unit="task", progress=False)
     assert str(info.value).startswith("task--1.yaml")

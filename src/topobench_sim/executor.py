@@ -48,20 +48,29 @@ def _check_address() -> None:
 
 
 def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], executor: Executor, *, label: str, unit: str,
-              weights: Sequence[int] | None = None, progress: bool = True) -> list:
-    """fn(task) for every task; results in task order; a progress bar counts `weights` (1 per task by default)."""
+              weights: Sequence[int] | None = None, progress: bool = True,
+              on_result: Callable[[int, Any], None] | None = None) -> list:
+    """fn(task) for every task; results in task order; a progress bar counts `weights` (1 per task by default).
+    `on_result(i, result)` runs in this process as each task's result arrives (in any order), while the
+    workers go on with the others: work that needs a result can start before the last task ends."""
     from tqdm import tqdm
 
     weights = list(weights) if weights is not None else [1] * len(tasks)
     bar = tqdm(total=sum(weights), desc=label, unit=unit, disable=None if progress and tasks else True)
     results: list = [None] * len(tasks)
+
+    def arrived(i: int, result: Any) -> None:
+        results[i] = result
+        bar.update(weights[i])
+        if on_result is not None:
+            on_result(i, result)
+
     try:
         if executor.kind == "ray":
-            _run_ray(fn, tasks, executor, weights, bar, results)
+            _run_ray(fn, tasks, executor, arrived)
         elif executor.jobs <= 1 or len(tasks) <= 1:
             for i, t in enumerate(tasks):
-                results[i] = fn(t)
-                bar.update(weights[i])
+                arrived(i, fn(t))
         else:
             import multiprocessing as mp
             from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -69,10 +78,12 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], executor: Executor
             with ProcessPoolExecutor(max_workers=executor.jobs, mp_context=mp.get_context("spawn"),
                                      initializer=_die_with_parent) as pool:
                 futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
-                for fut in as_completed(futures):
-                    i = futures[fut]
-                    results[i] = fut.result()
-                    bar.update(weights[i])
+                try:
+                    for fut in as_completed(futures):
+                        arrived(futures[fut], fut.result())
+                except BaseException:
+                    pool.shutdown(cancel_futures=True)  # a failed task or callback: start nothing more
+                    raise
     finally:
         bar.close()
     return results
@@ -143,7 +154,7 @@ def _in_folder(folder: str, fn: Callable[[Any], Any], task: Any) -> Any:
     return fn(task)
 
 
-def _run_ray(fn, tasks, executor: Executor, weights, bar, results) -> None:
+def _run_ray(fn, tasks, executor: Executor, arrived: Callable[[int, Any], None]) -> None:
     """Tasks are idempotent (a retried render finds or replaces what its lost attempt left), so Ray may
     run a task lost with its node again elsewhere; a head that stops answering ends the run with one line."""
     import ray
@@ -172,7 +183,7 @@ def _run_ray(fn, tasks, executor: Executor, weights, bar, results) -> None:
         for ref in done:
             i = pending.pop(ref)
             try:
-                results[i] = ray.get(ref)
+                result = ray.get(ref)
             except ray.exceptions.RayTaskError as err:  # the task's own error, as the local executors raise it
                 raise (err.cause if isinstance(err.cause, BaseException) else err) from None
             except ray.exceptions.RayError as err:  # lost with its node or worker more often than Ray retries
@@ -180,4 +191,4 @@ def _run_ray(fn, tasks, executor: Executor, weights, bar, results) -> None:
                                  f"lost {RAY_RETRIES + 1} times: {type(err).__name__}: {_first_sentence(err)}",
                                  "check the cluster (`ray status`) and run the same command again: generate "
                                  "resumes where it stopped") from None
-            bar.update(weights[i])
+            arrived(i, result)

@@ -313,12 +313,23 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path,
     return plans, units, lightings
 
 
-def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, pool: Pool, r: int,
-                 progress: bool, aim: Aim | None = None) -> list[Chosen]:
-    """Judge every window of the round's environments (`aim.val` of each scene's validation worlds, when
-    aimed); the eligible ones (typed, in band, one role)."""
-    from topobench_sim.vpr.cache import embed_traversal
+@dataclass
+class _Judged:
+    """One environment's judged windows: the eligible ones, and its counts for the report."""
 
+    found: list[Chosen]
+    kinds: Counter
+    windows: Counter
+    fragile: Counter
+
+
+def _render_and_judge(recipe: GeneratorRecipe, plans: list[_Plan], units: list[RenderUnit], model, out: Path,
+                      pool: Pool, r: int, executor: Executor, progress: bool, aim: Aim | None = None) -> list[Chosen]:
+    """Render the round's traversals and judge every window of its environments (`aim.val` of each scene's
+    validation worlds, when aimed); the eligible ones (typed, in band, one role). An environment is judged
+    in this process as soon as both its traversals are written, while the workers render the next ones;
+    its counts join the pool's in plan order, so the round's windows and report are the same as judged
+    after the last render."""
     env_roles = None
     if uses_environment_roles(recipe.worlds, recipe.val_share):
         groups: dict[str, list[str]] = {}
@@ -326,26 +337,51 @@ def _judge_round(recipe: GeneratorRecipe, plans: list[_Plan], model, out: Path, 
             groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
         env_roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
+    plan_of = [i for i in range(len(plans)) for _ in (0, 1)]  # _round_plans: a map and a test unit per plan
+    left = [2] * len(plans)
+    judged: dict[int, _Judged] = {}
+
+    def rendered(u: int) -> None:
+        left[plan_of[u]] -= 1
+        if not left[plan_of[u]]:
+            p = plans[plan_of[u]]
+            judged[plan_of[u]] = _judge_env(recipe, p, model, out, window_plan, env_roles, progress)
+
+    run_units(units, executor, progress, f"render round {r}", on_done=rendered)
     found = []
-    for p in plans:
+    for i, p in enumerate(plans):  # those found on disk (a resumed round) are judged now
+        j = judged.pop(i) if i in judged else _judge_env(recipe, p, model, out, window_plan, env_roles, progress)
         pool.grid[p.env] = p.grid
-        mdir, tdir = out / "traversals" / p.map_name, out / "traversals" / p.test_name
-        mapt = _track(p.map_name, mdir, embed_traversal(model, mdir, progress=progress))
-        test = _track(p.test_name, tdir, embed_traversal(model, tdir, progress=progress))
-        route = route_oracle(p.grid).distances(np.concatenate([mapt.poses.points, test.poses.points]))
-        for c in measure_windows(mapt, test, route, recipe.measure, window_plan):
-            pool.kinds[c.verdict.kind] += 1
-            near = fragile_thresholds(c.verdict, recipe.measure, recipe.bands)
-            pool.fragile.update(near + (("any",) if near else ()))
-            if c.type is None:
-                pool.windows[c.verdict.reason] += 1
-            elif not in_band(c, recipe.bands) and stratum_of(recipe.strata, c.type, _value(c)) is None:
-                pool.windows[OUT_OF_BAND] += 1
-            else:
-                pool.windows[c.type] += 1  # only these can be kept: memory stays with what is eligible
-                found.append(Chosen(p.env, env_roles[p.env] if env_roles else None, c,
-                                    test.poses.points[list(c.test_keys)]))
+        pool.kinds.update(j.kinds)
+        pool.windows.update(j.windows)
+        pool.fragile.update(j.fragile)
+        found.extend(j.found)
     return found
+
+
+def _judge_env(recipe: GeneratorRecipe, p: _Plan, model, out: Path, window_plan: WindowPlan,
+               env_roles: dict[str, str] | None, progress: bool) -> _Judged:
+    """Every window of one environment, measured on the typing model's descriptors of its traversals."""
+    from topobench_sim.vpr.cache import embed_traversal
+
+    mdir, tdir = out / "traversals" / p.map_name, out / "traversals" / p.test_name
+    mapt = _track(p.map_name, mdir, embed_traversal(model, mdir, progress=progress))
+    test = _track(p.test_name, tdir, embed_traversal(model, tdir, progress=progress))
+    route = route_oracle(p.grid).distances(np.concatenate([mapt.poses.points, test.poses.points]))
+    j = _Judged([], Counter(), Counter(), Counter())
+    for c in measure_windows(mapt, test, route, recipe.measure, window_plan):
+        j.kinds[c.verdict.kind] += 1
+        near = fragile_thresholds(c.verdict, recipe.measure, recipe.bands)
+        j.fragile.update(near + (("any",) if near else ()))
+        if c.type is None:
+            j.windows[c.verdict.reason] += 1
+        elif not in_band(c, recipe.bands) and stratum_of(recipe.strata, c.type, _value(c)) is None:
+            j.windows[OUT_OF_BAND] += 1
+        else:
+            j.windows[c.type] += 1  # only these can be kept: memory stays with what is eligible
+            j.found.append(Chosen(p.env, env_roles[p.env] if env_roles else None, c,
+                                  test.poses.points[list(c.test_keys)]))
+    return j
 
 
 def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Executor, progress: bool) -> list[Path]:
@@ -402,9 +438,8 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
                           recipe.worlds) if env_roles and pool.rounds else None
         plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None)
-        run_units(units, executor, progress, f"render round {r}")
         judged_before = sum(pool.windows.values())
-        found = _judge_round(recipe, plans, model, out, pool, r, progress, aim)
+        found = _render_and_judge(recipe, plans, units, model, out, pool, r, executor, progress, aim)
         before = {k: pool.count(*k) for k in want}
         _select(pool, found, recipe, want)
         pool.rounds.append(_round_record(recipe, pool, r, mode, plans, units, lightings, aim, env_roles, before,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -106,8 +107,10 @@ def run_unit(unit: RenderUnit) -> str:
 
 
 def run_units(units: list[RenderUnit], executor: Executor = Executor(), progress: bool = True,
-              label: str = "render") -> list[str]:
-    """Render the units not yet on disk, on the executor; their folders in unit order."""
-    todo = [u for u in units if not (Path(u.out) / "frames.csv").is_file()]
-    run_tasks(run_unit, todo, executor, label=label, unit="traversal", progress=progress)
+              label: str = "render", on_done: Callable[[int], None] | None = None) -> list[str]:
+    """Render the units not yet on disk, on the executor; their folders in unit order. `on_done(i)` runs
+    in this process as unit i is written (units found on disk are not announced), while others render."""
+    todo = [i for i, u in enumerate(units) if not (Path(u.out) / "frames.csv").is_file()]
+    run_tasks(run_unit, [units[i] for i in todo], executor, label=label, unit="traversal", progress=progress,
+              on_result=None if on_done is None else lambda j, _: on_done(todo[j]))
     return [u.out for u in units]
