@@ -31,8 +31,8 @@ def test_a_command_gives_openblas_one_thread_unless_told_otherwise():
         assert env == told  # the user's count stands
     # The real entry point in a fresh interpreter, where numpy is imported after it: the processes a
     # command spawns inherit the setting.
-    code = ("import os; from topobench_sim.cli import main; main(['recipes', 'list']); "
-            "print(os.environ['OPENBLAS_NUM_THREADS'])")
+    code = ("import os, sys; from topobench_sim.cli import main; assert 'numpy' not in sys.modules; "
+            "main(['recipes', 'list']); print(os.environ['OPENBLAS_NUM_THREADS'])")
     env = {k: v for k, v in os.environ.items() if k not in BLAS_THREADS}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
     assert r.returncode == 0, r.stderr

@@ -337,7 +337,9 @@ def _render_and_judge(recipe: GeneratorRecipe, plans: list[_Plan], units: list[R
             groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
         env_roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
-    plan_of = [i for i in range(len(plans)) for _ in (0, 1)]  # _round_plans: a map and a test unit per plan
+    if len(units) != 2 * len(plans):
+        raise ValueError(f"{len(units)} units for {len(plans)} plans: _round_plans gives a map and a test unit per plan")
+    plan_of = [i for i in range(len(plans)) for _ in (0, 1)]
     left = [2] * len(plans)
     judged: dict[int, _Judged] = {}
 
