@@ -120,6 +120,27 @@ def test_an_interrupted_generation_resumes_in_worker_processes_to_the_same_bytes
     assert _manifest(cut) == _manifest(tiny_split)
 
 
+@pytest.mark.slow
+def test_a_round_found_partly_on_disk_is_judged_after_its_renders_to_the_same_bytes(tiny_split, tmp_path):
+    # The finished split turned back into an interrupted one: its split files gone, round 1's test tour
+    # gone (its map is found on disk, so that environment is judged once the renders are done) and round
+    # 2's two tours gone (rendered again, that environment judged while the workers still run).
+    recipe = write_tiny_recipe(tmp_path / "elsewhere")
+    cut = tmp_path / "cut"
+    shutil.copytree(tiny_split, cut)
+    for name in ("split.json", "cases.jsonl", "manifest.json"):
+        (cut / name).unlink()
+    for name in ("tiny-corridor-v1-dusk", "tiny-corridor-v2-map", "tiny-corridor-v2-dusk"):
+        shutil.rmtree(cut / "traversals" / name)
+    g = load_generator(recipe)
+    (cut / "generation" / "progress.json").write_text(json.dumps({"recipe": g.name, "recipe_digest": g.digest()}))
+    r = run("generate", str(recipe), "--out", str(cut), "--quiet", "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    assert _manifest(cut) == _manifest(tiny_split)
+    # The merged window counts live in the report, which the manifest leaves out.
+    assert (cut / "generation" / "report.json").read_bytes() == (tiny_split / "generation" / "report.json").read_bytes()
+
+
 def test_recipe_errors(tmp_path):
     p = tmp_path / "g.yaml"
     p.write_text("name: g\nscenes: [nowhere.yaml]\ncases: {A+P: 1}\n")
