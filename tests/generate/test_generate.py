@@ -122,9 +122,9 @@ def test_an_interrupted_generation_resumes_in_worker_processes_to_the_same_bytes
 
 @pytest.mark.slow
 def test_a_round_found_partly_on_disk_is_judged_after_its_renders_to_the_same_bytes(tiny_split, tmp_path):
-    # The finished split turned back into an interrupted one: its split files gone, round 1's test tour
-    # gone (its map is found on disk, so that environment is judged once the renders are done) and round
-    # 2's two tours gone (rendered again, that environment judged while the workers still run).
+    # The finished split turned back into an interrupted one: its split files gone, round 0 whole on disk
+    # (judged once the round's renders are done), round 1's test tour gone (its map found on disk: judged
+    # when the test tour is written) and round 2's two tours gone (judged when the second is written).
     recipe = write_tiny_recipe(tmp_path / "elsewhere")
     cut = tmp_path / "cut"
     shutil.copytree(tiny_split, cut)

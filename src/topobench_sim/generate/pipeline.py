@@ -339,20 +339,20 @@ def _render_and_judge(recipe: GeneratorRecipe, plans: list[_Plan], units: list[R
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
     if len(units) != 2 * len(plans):
         raise ValueError(f"{len(units)} units for {len(plans)} plans: _round_plans gives a map and a test unit per plan")
-    plan_of = [i for i in range(len(plans)) for _ in (0, 1)]
-    left = [2] * len(plans)
     judged: dict[int, _Judged] = {}
 
-    def rendered(u: int) -> None:
-        left[plan_of[u]] -= 1
-        if not left[plan_of[u]]:
-            p = plans[plan_of[u]]
-            judged[plan_of[u]] = _judge_env(recipe, p, model, out, window_plan, env_roles, progress)
+    def judge(i: int) -> _Judged:
+        return _judge_env(recipe, plans[i], model, out, window_plan, env_roles, progress)
+
+    def rendered(u: int) -> None:  # plan u // 2, once both its traversals are complete on disk
+        i = u // 2
+        if i not in judged and all((Path(x.out) / "frames.csv").is_file() for x in units[2 * i:2 * i + 2]):
+            judged[i] = judge(i)
 
     run_units(units, executor, progress, f"render round {r}", on_done=rendered)
     found = []
-    for i, p in enumerate(plans):  # those found on disk (a resumed round) are judged now
-        j = judged.pop(i) if i in judged else _judge_env(recipe, p, model, out, window_plan, env_roles, progress)
+    for i, p in enumerate(plans):  # environments found whole on disk (a resumed round) are judged now
+        j = judged.pop(i) if i in judged else judge(i)
         pool.grid[p.env] = p.grid
         pool.kinds.update(j.kinds)
         pool.windows.update(j.windows)
