@@ -5,9 +5,10 @@ from topobench_sim.ambiguity.roles import environment_roles
 from topobench_sim.generate.pipeline import Aim, aimed_round
 
 
-def _round(twins, val_worlds, test_worlds, val=None, test=None):
-    return {"twins": twins, "worlds_by_role": {"val": val_worlds, "test": test_worlds},
-            "kept_by_role": {"val": val or {}, "test": test or {}}}
+def _round(twins, val_worlds, test_worlds, val=None, test=None, revisited=None):
+    r = {"twins": twins, "worlds_by_role": {"val": val_worlds, "test": test_worlds},
+         "kept_by_role": {"val": val or {}, "test": test or {}}}
+    return r if revisited is None else {**r, "revisited": revisited}
 
 
 def test_only_validation_worlds_when_only_validation_cases_are_missing():
@@ -27,6 +28,19 @@ def test_each_role_gets_what_its_own_yield_says_from_the_latest_round_of_the_sam
               _round("lower", 4, 24, val={"P.O.": 8}, test={"P.O.": 120})]
     short = {("P.O.", "val"): 10, ("P.O.", "test"): 30}
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 3, {"P.O.": 40})
+
+
+def test_a_round_whose_tours_revisit_more_of_the_map_is_predicted_to_keep_more_per_world():
+    # Round 0's test tours revisited 0.6 of the mapped regions and kept 5 test P.O. per test world; the
+    # next revisits all of them (every A.O. quota filled, no wing): 5 / 0.6 = 8.33 per world. 50 wanted:
+    # 1.5 · 50 / (8.33 · 4) = 2.25 → 3 test worlds per scene (1.5 · 50 / (5 · 4) = 3.75 → 4 without the
+    # scaling), predicted
+    # min(50, int(8.33 · 12)) = 50.
+    rounds = [_round("as-is", 4, 24, test={"P.O.": 120}, revisited=0.6)]
+    short = {("P.O.", "test"): 50}
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7, revisited=1.0) == Aim(0, 3, {"P.O.": 50})
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(0, 4, {"P.O.": 50})
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7, revisited=0.6) == Aim(0, 4, {"P.O.": 50})
 
 
 def test_a_round_keeps_to_the_recipes_worlds_and_a_test_world_while_test_cases_are_missing():

@@ -50,3 +50,21 @@ def test_every_world_of_a_shipped_recipe_has_room_for_novel_windows(path, tmp_pa
         # Room for two novel windows at the map's spacing (a driven tour's keyframes are spaced otherwise).
         run = _longest_run(far, t.s)
         assert run >= 2 * recipe.measure.L * recipe.spacing, (plan.env, run)
+
+
+@pytest.mark.parametrize("path", SYNTHETIC[:1], ids=lambda p: p.stem)
+def test_once_every_ao_quota_is_filled_the_test_tours_revisit_the_whole_map_and_skip_the_wing(path, tmp_path):
+    # A round that wants no more A.O. cases has no use for the unmapped wing: its test tours drive every
+    # mapped region instead (the revisit material), so each world gives more revisit windows per frame.
+    recipe = load_generator(path)
+    scenes = [(str(p), s) for p in recipe.scenes if (s := load_recipe(p)).storeys == 1][:2]
+    plans, units, _ = _round_plans(recipe, scenes, 1, "lower", tmp_path, 1, revisits_only=True)
+    for plan, map_unit, test_unit in zip(plans, units[::2], units[1::2]):
+        world = build_world(variant_recipe(load_recipe(Path(map_unit.scene)), map_unit.world_seed, map_unit.fidelity_mode))
+        wing = set(world.unmapped_regions())
+        assert set(test_unit.waypoints) == set(map_unit.waypoints) and not wing & set(test_unit.waypoints), plan.env
+        t = unit_route(world, test_unit)
+        assert not {r for r in t.regions if r} & wing, f"{plan.env}: the test tour entered the wing"
+        assert plan.revisited == 1.0
+    plans, _, _ = _round_plans(recipe, scenes, 1, "lower", tmp_path, 1)
+    assert all(0 < p.revisited < 1 for p in plans)  # a sample of the mapped regions, and the wing

@@ -186,13 +186,15 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
 @dataclass(frozen=True)
 class _Plan:
     """One environment of a round: its traversals, what its route oracle is made from (the world's
-    walkable grid, or a building's StoreyGrid) and its scene."""
+    walkable grid, or a building's StoreyGrid), its scene, and the share of its mapped regions the test
+    tour revisits."""
 
     env: str
     scene: str
     map_name: str
     test_name: str
     grid: object
+    revisited: float = 1.0
 
 
 def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
@@ -227,14 +229,17 @@ class Aim:
         return self.val + self.test
 
 
-def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str, scenes: int, most: int) -> Aim | None:
+def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str, scenes: int, most: int,
+                revisited: float | None = None) -> Aim | None:
     """Validation and test worlds per scene for the next round, and what they are predicted to keep.
 
     The yield of an open (type, role) quota is what the latest earlier round of the same twin mode (else
-    any earlier round) kept of it per world of that role — a lower bound where the quota capped it. Each
-    role gets the fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas, at most
-    `most` worlds per scene together (the test role keeping one while it has an open quota). None (the
-    recipe's full round) when a quota is open that no earlier round kept any of."""
+    any earlier round) kept of it per world of that role — a lower bound where the quota capped it —
+    scaled by the share of the mapped regions the next round's test tours revisit (`revisited`) over
+    that round's: revisits are cut from the revisited stretch, L/2 keyframes apart. Each role gets the
+    fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas, at most `most` worlds
+    per scene together (the test role keeping one while it has an open quota). None (the recipe's full
+    round) when a quota is open that no earlier round kept any of."""
     need = {"val": 0, "test": 0}
     yields: dict[tuple[str, str], float] = {}
     for (t, role), n in short.items():
@@ -244,7 +249,8 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
         if not past:
             return None
         r = ([x for x in past if x["twins"] == mode] or past)[-1]
-        yields[(t, role)] = r["kept_by_role"][role][t] / r["worlds_by_role"][role]
+        scale = revisited / r["revisited"] if revisited and r.get("revisited") else 1.0
+        yields[(t, role)] = scale * r["kept_by_role"][role][t] / r["worlds_by_role"][role]
         need[role] = max(need[role], math.ceil(AIM_MARGIN * n / (yields[(t, role)] * scenes)))
     if not yields:
         return None
@@ -276,6 +282,7 @@ def _round_record(recipe: GeneratorRecipe, pool: Pool, r: int, mode: str, plans:
             "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else {"val": 0, "test": 0},
             "conditions": sorted(set(lightings)), "candidates": candidates, "in_band": in_band,
             "predicted": aim.predicted if aim else None, "frames": _frames(units),
+            "revisited": round(float(np.mean([p.revisited for p in plans])), 4),
             "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role}
 
 
@@ -284,12 +291,14 @@ def _frames(units: list[RenderUnit]) -> int:
     return sum(len(read_frames(Path(u.out) / "frames.csv")) for u in units)
 
 
-def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path,
-                 worlds: int | None = None) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
-    """The worlds of round r (`worlds` per scene, the recipe's by default): for each, a mapping tour of the mapped part and a test tour of 60% of the
-    mapped regions and every unmapped one, under the round's test condition, driven as the recipe's
-    `test_motion` says (as the map, along the planned line, without one); in a building whose unmapped
-    wing is another storey, the test tour rides the lift to it."""
+def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, worlds: int | None = None,
+                 revisits_only: bool = False) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
+    """The worlds of round r (`worlds` per scene, the recipe's by default): for each, a mapping tour of the
+    mapped part and a test tour of 60% of the mapped regions and every unmapped one, under the round's
+    test condition, driven as the recipe's `test_motion` says (as the map, along the planned line,
+    without one); in a building whose unmapped wing is another storey, the test tour rides the lift to
+    it. With `revisits_only` (every A.O. quota filled: the wing feeds nothing else) the test tour
+    revisits every mapped region instead and never enters the wing."""
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
     for (path, scene), k in ((s, k) for s in scenes for k in range(worlds or recipe.worlds)):
@@ -299,7 +308,7 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path,
         mapped = [x for x in regions if x not in wing]
         srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
-        visit = sorted(sample | wing, key=regions.index)
+        visit = mapped if revisits_only else sorted(sample | wing, key=regions.index)
         cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
         mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
         units.append(RenderUnit(path, wseed, mode, tour_of(mapped, mapped[0]), recipe.map_condition,
@@ -308,7 +317,8 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path,
         units.append(RenderUnit(path, wseed, mode, tour_of(visit, start), cond, recipe.seed + 17 * r + 1,
                                 recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname),
                                 recipe.test_motion))  # the intermediate stretch and the test: one traversal
-        plans.append(_Plan(env, scene.name, mname, tname, grid))  # the oracle is rebuilt from it
+        plans.append(_Plan(env, scene.name, mname, tname, grid,  # the oracle is rebuilt from the grid
+                           len(set(visit) - wing) / len(mapped)))
         lightings.append(cond.lighting)
     return plans, units, lightings
 
@@ -437,9 +447,13 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
         # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
         env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
+        # Every A.O. quota filled: the unmapped wing feeds nothing still wanted, so the test tours revisit
+        # the whole mapped part instead (and the aim scales the earlier yields by what is revisited).
+        revisits_only = short["A.O."] <= 0
         aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                          recipe.worlds) if env_roles and pool.rounds else None
-        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None)
+                          recipe.worlds, 1.0 if revisits_only else None) if env_roles and pool.rounds else None
+        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
+                                               revisits_only)
         judged_before = sum(pool.windows.values())
         found = _render_and_judge(recipe, plans, units, model, out, pool, r, executor, progress, aim)
         before = {k: pool.count(*k) for k in want}
