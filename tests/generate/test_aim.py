@@ -12,12 +12,22 @@ def _round(twins, val_worlds, test_worlds, val=None, test=None, revisited=None):
 
 
 def test_only_validation_worlds_when_only_validation_cases_are_missing():
-    # The full benchmark's third round: round 0 kept 28 validation P.O. cases on 4 validation worlds (7
-    # each); 23 are missing, every test quota is full. 1.5 · 23 / (7 · 4 scenes) = 1.23: two validation
-    # worlds per scene, no test world. Predicted: min(23, 7 · 8) = 23.
-    rounds = [_round("as-is", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
+    # The full benchmark's third round: a "lower" round kept 28 validation P.O. cases on 4 validation
+    # worlds (7 each); 23 are missing, every test quota is full. 1.5 · 23 / (7 · 4 scenes) = 1.23: two
+    # validation worlds per scene, no test world. Predicted: min(23, 7 · 8) = 23.
+    rounds = [_round("lower", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
     short = {("P.O.", "val"): 23, ("P.O.", "test"): 0, ("A+P", "val"): 0, ("A+P", "test"): 0}
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 0, {"P.O.": 23})
+
+
+def test_a_yield_measured_under_the_other_twin_mode_is_a_lower_bound_for_the_type_the_new_mode_favours():
+    # The same yield measured on "as-is" twins: "lower" twins only turn aliased revisits into P.O. ones,
+    # so 23 / (7 · 4) = 0.82 → one validation world per scene, no margin. A+P, which "lower" twins make
+    # fewer of, keeps its margin: 1.5 · 10 / (41 / 24 · 4) = 2.2 → 3 test worlds.
+    rounds = [_round("as-is", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
+    short = {("P.O.", "val"): 23, ("P.O.", "test"): 0}
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(1, 0, {"P.O.": 23})
+    assert aimed_round(rounds, {("A+P", "test"): 10}, "lower", scenes=4, most=7) == Aim(0, 3, {"A+P": 10})
 
 
 def test_each_role_gets_what_its_own_yield_says_from_the_latest_round_of_the_same_twin_mode():
@@ -31,12 +41,11 @@ def test_each_role_gets_what_its_own_yield_says_from_the_latest_round_of_the_sam
 
 
 def test_a_round_whose_tours_revisit_more_of_the_map_is_predicted_to_keep_more_per_world():
-    # Round 0's test tours revisited 0.6 of the mapped regions and kept 5 test P.O. per test world; the
-    # next revisits all of them (every A.O. quota filled, no wing): 5 / 0.6 = 8.33 per world. 50 wanted:
-    # 1.5 · 50 / (8.33 · 4) = 2.25 → 3 test worlds per scene (1.5 · 50 / (5 · 4) = 3.75 → 4 without the
-    # scaling), predicted
-    # min(50, int(8.33 · 12)) = 50.
-    rounds = [_round("as-is", 4, 24, test={"P.O.": 120}, revisited=0.6)]
+    # A "lower" round's test tours revisited 0.6 of the mapped regions and kept 5 test P.O. per test
+    # world; the next revisits all of them (every A.O. quota filled, no wing): 5 / 0.6 = 8.33 per world.
+    # 50 wanted: 1.5 · 50 / (8.33 · 4) = 2.25 → 3 test worlds per scene (1.5 · 50 / (5 · 4) = 3.75 → 4
+    # without the scaling), predicted min(50, int(8.33 · 12)) = 50.
+    rounds = [_round("lower", 4, 24, test={"P.O.": 120}, revisited=0.6)]
     short = {("P.O.", "test"): 50}
     assert aimed_round(rounds, short, "lower", scenes=4, most=7, revisited=1.0) == Aim(0, 3, {"P.O.": 50})
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(0, 4, {"P.O.": 50})

@@ -213,6 +213,7 @@ def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
 
 
 AIM_MARGIN = 1.5  # worlds for 1.5× the predicted shortfall: a round too small costs a whole extra round
+FAVOURS = {"lower": ("P.O.",), "raise": ("A+P", "A.O.")}  # the types a twin mode makes more of
 
 
 @dataclass(frozen=True)
@@ -237,9 +238,11 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
     any earlier round) kept of it per world of that role — a lower bound where the quota capped it —
     scaled by the share of the mapped regions the next round's test tours revisit (`revisited`) over
     that round's: revisits are cut from the revisited stretch, L/2 keyframes apart. Each role gets the
-    fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas, at most `most` worlds
-    per scene together (the test role keeping one while it has an open quota). None (the recipe's full
-    round) when a quota is open that no earlier round kept any of."""
+    fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas — 1 × for a type the
+    next round's twin mode makes more of (FAVOURS: "lower" twins turn aliased revisits into P.O. ones,
+    "raise" the reverse) where the yield was measured under another mode, a lower bound already — at most
+    `most` worlds per scene together (the test role keeping one while it has an open quota). None (the
+    recipe's full round) when a quota is open that no earlier round kept any of."""
     need = {"val": 0, "test": 0}
     yields: dict[tuple[str, str], float] = {}
     for (t, role), n in short.items():
@@ -251,7 +254,8 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
         r = ([x for x in past if x["twins"] == mode] or past)[-1]
         scale = revisited / r["revisited"] if revisited and r.get("revisited") else 1.0
         yields[(t, role)] = scale * r["kept_by_role"][role][t] / r["worlds_by_role"][role]
-        need[role] = max(need[role], math.ceil(AIM_MARGIN * n / (yields[(t, role)] * scenes)))
+        margin = 1.0 if r["twins"] != mode and t in FAVOURS.get(mode, ()) else AIM_MARGIN
+        need[role] = max(need[role], math.ceil(margin * n / (yields[(t, role)] * scenes)))
     if not yields:
         return None
     val = min(need["val"], most - (1 if need["test"] else 0))
