@@ -4,8 +4,8 @@ adjust the worlds until the counts are filled. Resumable: rendered traversals an
 reused; the split files appear last.
 
 Every world has an unmapped wing (the scene's `unmapped` regions): mapping traversals never enter
-it, test traversals visit it, so whole test sequences run where the map has never been (A.O.
-candidates); twins inside the mapped part make revisits ambiguous (A+P)."""
+it, test traversals visit it (until every A.O. quota is filled), so whole test sequences run where
+the map has never been (A.O. candidates); twins inside the mapped part make revisits ambiguous (A+P)."""
 
 from __future__ import annotations
 

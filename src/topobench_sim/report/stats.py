@@ -119,7 +119,8 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
              " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
              _band(*report["bands"][t])] for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), str(r.get("frames", "")), ", ".join(r["conditions"]),
+    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), str(r.get("frames", "")),
+               f"{r['revisited']:.2f}" if "revisited" in r else "", ", ".join(r["conditions"]),
                str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["predicted"].items()) if r.get("predicted") else "—",
                ", ".join(f"{t} {k}" for t, k in r["kept"].items())] for r in report["rounds"]]
@@ -133,8 +134,11 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
             + (f"\n\nF{fragile_summary(report)[1:]}: another host's last bits could decide them the other way "
                "(docs/protocol.md, \"Reproducing a split\")." if report.get("fragile") else "")
             + "\n\n## Rounds\n\n"
-            + _md(["round", "twins", "worlds", "frames", "test conditions", "windows", "eligible", "predicted", "kept"], rounds)
+            + _md(["round", "twins", "worlds", "frames", "map revisited", "test conditions", "windows", "eligible",
+                   "predicted", "kept"], rounds)
             + per_frame
+            + (" Map revisited: the share of its mapped regions a world's test tour drives through (1 once every "
+               "A.O. quota is filled: the unmapped wing is skipped)." if any("revisited" in r for r in report["rounds"]) else "")
             + (" A round with a prediction had only the worlds the earlier rounds' yields said its open quotas "
                "need (docs/generation.md, \"Aiming\")." if any(r.get("predicted") for r in report["rounds"]) else "")
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
