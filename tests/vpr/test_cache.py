@@ -4,6 +4,7 @@ import shutil
 
 import cv2
 import numpy as np
+import pytest
 
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.vpr import get_model
@@ -50,3 +51,22 @@ def test_lone_traversal_keeps_descriptors_beside_it(example_split, tmp_path):
     shutil.copytree(example_split / "traversals" / "corridor-side", trav)
     embed_traversal(get_model("ratslam"), trav, progress=False)
     assert (tmp_path / "office" / "descriptors" / "ratslam-60x10" / "corridor-side.npy").is_file()
+
+
+def test_images_decoded_ahead_give_the_rows_of_one_call_and_a_bad_file_is_named(example_split, tmp_path):
+    # The next batch is decoded in a thread while the model runs: the rows are those of embedding every
+    # image at once, batch for batch, and an unreadable image stops it with the file's name.
+    from topobench_sim.errors import InputError
+    from topobench_sim.io.traversal import read_frames
+    from topobench_sim.vpr.images import load_rgb
+
+    trav = tmp_path / "corridor-map"
+    shutil.copytree(example_split / "traversals" / "corridor-map", trav)
+    model = get_model("seqslam")
+    images = [load_rgb(trav / f.image) for f in read_frames(trav / "frames.csv")]
+    rows = embed_traversal(model, trav, batch=7, progress=False)  # 60 frames: eight full batches and a short one
+    np.testing.assert_array_equal(rows, model.embed(images, 7))
+    shutil.rmtree(tmp_path / "descriptors")
+    (trav / "images" / "000033.png").write_bytes(b"not a png")
+    with pytest.raises(InputError, match="000033.png"):
+        embed_traversal(model, trav, batch=7, progress=False)

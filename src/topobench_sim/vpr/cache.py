@@ -72,16 +72,29 @@ def embed_traversal(model: VPRModel, traversal_dir: Path, batch: int = 8, progre
 
 
 def _embed_files(model: VPRModel, paths: list[Path], batch: int, progress: bool, label: str) -> np.ndarray:
+    """Embed image files batch by batch, the next batch decoded in a thread while the model runs on this
+    one (OpenCV and onnxruntime release the GIL; decoding had stalled the model for a third of its time).
+    The same batches in the same order: the same rows."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from tqdm import tqdm
 
+    chunks = [paths[start:start + batch] for start in range(0, len(paths), batch)]
     out = []
     bar = tqdm(total=len(paths), desc=f"embed {label}", unit="img", disable=None if progress else True, leave=False)
-    for start in range(0, len(paths), batch):
-        chunk = paths[start:start + batch]
-        out.append(model.embed([load_rgb(p) for p in chunk], batch=batch))
-        bar.update(len(chunk))
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="decode") as decoder:
+        ahead = decoder.submit(_load_all, chunks[0]) if chunks else None
+        for i, chunk in enumerate(chunks):
+            images = ahead.result()
+            ahead = decoder.submit(_load_all, chunks[i + 1]) if i + 1 < len(chunks) else None
+            out.append(model.embed(images, batch=batch))
+            bar.update(len(chunk))
     bar.close()
     return np.concatenate(out) if out else np.zeros((0, model.dim), np.float32)
+
+
+def _load_all(paths: list[Path]) -> list[np.ndarray]:
+    return [load_rgb(p) for p in paths]
 
 
 def traversal_dirs(path: Path) -> list[Path]:
