@@ -12,9 +12,9 @@ def _round(twins, val_worlds, test_worlds, val=None, test=None, revisited=None):
 
 
 def test_only_validation_worlds_when_only_validation_cases_are_missing():
-    # The full benchmark's third round: a "lower" round kept 28 validation P.O. cases on 4 validation
-    # worlds (7 each); 23 are missing, every test quota is full. 1.5 · 23 / (7 · 4 scenes) = 1.23: two
-    # validation worlds per scene, no test world. Predicted: min(23, 7 · 8) = 23.
+    # Like the third round an earlier full benchmark needed: a "lower" round kept 28 validation P.O.
+    # cases on 4 validation worlds (7 each); 23 are missing, every test quota is full. 1.5 · 23 / (7 · 4
+    # scenes) = 1.23: two validation worlds per scene, no test world. Predicted: min(23, 7 · 8) = 23.
     rounds = [_round("lower", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
     short = {("P.O.", "val"): 23, ("P.O.", "test"): 0, ("A+P", "val"): 0, ("A+P", "test"): 0}
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 0, {"P.O.": 23})
@@ -28,6 +28,8 @@ def test_a_yield_measured_under_the_other_twin_mode_is_a_lower_bound_for_the_typ
     short = {("P.O.", "val"): 23, ("P.O.", "test"): 0}
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(1, 0, {"P.O.": 23})
     assert aimed_round(rounds, {("A+P", "test"): 10}, "lower", scenes=4, most=7) == Aim(0, 3, {"A+P": 10})
+    # With the types narrowed to bands (--match) a mode can push a measure out of them: the margin stays.
+    assert aimed_round(rounds, short, "lower", scenes=4, most=7, banded=True) == Aim(2, 0, {"P.O.": 23})
 
 
 def test_each_role_gets_what_its_own_yield_says_from_the_latest_round_of_the_same_twin_mode():

@@ -62,10 +62,13 @@ def test_images_decoded_ahead_give_the_rows_of_one_call_and_a_bad_file_is_named(
 
     trav = tmp_path / "corridor-map"
     shutil.copytree(example_split / "traversals" / "corridor-map", trav)
-    model = get_model("seqslam")
+    model = CountingModel()
+    calls = []
+    model.embed = lambda imgs, batch=16, progress=False: calls.append(len(imgs)) or model.inner.embed(imgs, batch)
     images = [load_rgb(trav / f.image) for f in read_frames(trav / "frames.csv")]
-    rows = embed_traversal(model, trav, batch=7, progress=False)  # 60 frames: eight full batches and a short one
-    np.testing.assert_array_equal(rows, model.embed(images, 7))
+    rows = embed_traversal(model, trav, batch=7, progress=False)
+    assert calls == [7] * 8 + [4]  # 60 frames: eight full batches and a short one, in order
+    np.testing.assert_array_equal(rows, model.inner.embed(images, 7))
     shutil.rmtree(tmp_path / "descriptors")
     (trav / "images" / "000033.png").write_bytes(b"not a png")
     with pytest.raises(InputError, match="000033.png"):

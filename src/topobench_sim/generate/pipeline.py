@@ -28,7 +28,7 @@ from topobench_sim.ambiguity.window import frame_poses, pairwise_distance
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.extras import require
-from topobench_sim.generate.recipe import GeneratorRecipe, load_generator, matched_recipe
+from topobench_sim.generate.recipe import GeneratorRecipe, default_bands, load_generator, matched_recipe
 from topobench_sim.generate.units import RenderUnit, environment, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
@@ -194,7 +194,7 @@ class _Plan:
     map_name: str
     test_name: str
     grid: object
-    revisited: float = 1.0
+    revisited: float
 
 
 def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
@@ -231,7 +231,7 @@ class Aim:
 
 
 def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str, scenes: int, most: int,
-                revisited: float | None = None) -> Aim | None:
+                revisited: float | None = None, banded: bool = False) -> Aim | None:
     """Validation and test worlds per scene for the next round, and what they are predicted to keep.
 
     The yield of an open (type, role) quota is what the latest earlier round of the same twin mode (else
@@ -240,9 +240,10 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
     that round's: revisits are cut from the revisited stretch, L/2 keyframes apart. Each role gets the
     fewest worlds whose predicted yield covers AIM_MARGIN × each of its open quotas — 1 × for a type the
     next round's twin mode makes more of (FAVOURS: "lower" twins turn aliased revisits into P.O. ones,
-    "raise" the reverse) where the yield was measured under another mode, a lower bound already — at most
-    `most` worlds per scene together (the test role keeping one while it has an open quota). None (the
-    recipe's full round) when a quota is open that no earlier round kept any of."""
+    "raise" the reverse) where the yield was measured under another mode, an expected direction (not a
+    bound) unless the recipe narrows the types to bands (`banded`: a mode can push a measure out of
+    them) — at most `most` worlds per scene together (the test role keeping one while it has an open
+    quota). None (the recipe's full round) when a quota is open that no earlier round kept any of."""
     need = {"val": 0, "test": 0}
     yields: dict[tuple[str, str], float] = {}
     for (t, role), n in short.items():
@@ -254,7 +255,7 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
         r = ([x for x in past if x["twins"] == mode] or past)[-1]
         scale = revisited / r["revisited"] if revisited and r.get("revisited") else 1.0
         yields[(t, role)] = scale * r["kept_by_role"][role][t] / r["worlds_by_role"][role]
-        margin = 1.0 if r["twins"] != mode and t in FAVOURS.get(mode, ()) else AIM_MARGIN
+        margin = 1.0 if r["twins"] != mode and t in FAVOURS.get(mode, ()) and not banded else AIM_MARGIN
         need[role] = max(need[role], math.ceil(margin * n / (yields[(t, role)] * scenes)))
     if not yields:
         return None
@@ -280,7 +281,8 @@ def _round_record(recipe: GeneratorRecipe, pool: Pool, r: int, mode: str, plans:
                   lightings: list[str], aim: Aim | None, env_roles: bool, before: dict[tuple[str, str], int],
                   candidates: int, in_band: int) -> dict:
     """What the generation report says of a round: its worlds (by role), conditions, windows, what it was
-    predicted to keep and what it kept (by role), and the frames its traversals hold."""
+    predicted to keep and what it kept (by role), the frames its traversals hold, and the mean share of
+    the mapped regions its test tours revisited."""
     by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
     return {"round": r, "twins": mode, "worlds": len(plans),
             "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else {"val": 0, "test": 0},
@@ -455,7 +457,9 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # the whole mapped part instead (and the aim scales the earlier yields by what is revisited).
         revisits_only = short["A.O."] <= 0
         aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                          recipe.worlds, 1.0 if revisits_only else None) if env_roles and pool.rounds else None
+                          recipe.worlds, 1.0 if revisits_only else None,
+                          bool(recipe.strata) or recipe.bands != default_bands(recipe.measure)
+                          ) if env_roles and pool.rounds else None
         plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
                                                revisits_only)
         judged_before = sum(pool.windows.values())
