@@ -20,9 +20,9 @@ def test_only_validation_worlds_when_only_validation_cases_are_missing():
     assert aimed_round(rounds, short, "lower", scenes=4, most=7) == Aim(2, 0, {"P.O.": 23})
 
 
-def test_a_yield_measured_under_the_other_twin_mode_is_a_lower_bound_for_the_type_the_new_mode_favours():
-    # The same yield measured on "as-is" twins: "lower" twins only turn aliased revisits into P.O. ones,
-    # so 23 / (7 · 4) = 0.82 → one validation world per scene, no margin. A+P, which "lower" twins make
+def test_a_yield_measured_under_the_other_twin_mode_predicts_the_type_the_new_mode_favours_without_margin():
+    # The same yield measured on "as-is" twins: "lower" twins turn aliased revisits into P.O. ones (the
+    # expected direction), so 23 / (7 · 4) = 0.82 → one validation world per scene, no margin. A+P, which "lower" twins make
     # fewer of, keeps its margin: 1.5 · 10 / (41 / 24 · 4) = 2.2 → 3 test worlds.
     rounds = [_round("as-is", 4, 24, val={"P.O.": 28}, test={"P.O.": 170, "A+P": 41})]
     short = {("P.O.", "val"): 23, ("P.O.", "test"): 0}

@@ -303,8 +303,8 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, 
     mapped part and a test tour of 60% of the mapped regions and every unmapped one, under the round's
     test condition, driven as the recipe's `test_motion` says (as the map, along the planned line,
     without one); in a building whose unmapped wing is another storey, the test tour rides the lift to
-    it. With `revisits_only` (every A.O. quota filled: the wing feeds nothing else) the test tour
-    revisits every mapped region instead and never enters the wing."""
+    it. With `revisits_only` (every A.O. quota filled: no window the wing can give is still wanted) the
+    test tour revisits every mapped region instead and never enters the wing."""
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
     for (path, scene), k in ((s, k) for s in scenes for k in range(worlds or recipe.worlds)):
@@ -441,6 +441,7 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
 
     # 2. Rounds of world variants until every (type, role) count is filled.
     want = quotas(recipe)
+    banded = bool(recipe.strata) or recipe.bands != default_bands(recipe.measure)  # types narrowed to bands
     pool = Pool()
     for r in range(recipe.max_rounds):
         short = {t: recipe.cases[t] - pool.count(t) for t in CASE_TYPES}
@@ -453,12 +454,11 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
         # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
         env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
-        # Every A.O. quota filled: the unmapped wing feeds nothing still wanted, so the test tours revisit
-        # the whole mapped part instead (and the aim scales the earlier yields by what is revisited).
+        # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
+        # mapped part instead of the wing (and the aim scales the earlier yields by what is revisited).
         revisits_only = short["A.O."] <= 0
         aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                          recipe.worlds, 1.0 if revisits_only else None,
-                          bool(recipe.strata) or recipe.bands != default_bands(recipe.measure)
+                          recipe.worlds, 1.0 if revisits_only else None, banded
                           ) if env_roles and pool.rounds else None
         plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
                                                revisits_only)
