@@ -212,7 +212,7 @@ class SplitRoutes:
             return None
         try:
             rounds = json.loads((self.split_dir / "generation" / "report.json").read_text())["rounds"]
-            modes = {int(r["round"]): str(r["twins"]) for r in rounds}
+            modes = {int(r["round"]): str(r["twins"]) for r in rounds if "worlds_of" not in r}  # a test session builds none
         except (OSError, ValueError, KeyError, TypeError) as exc:
             self.note = f"no generation report to rebuild the worlds from ({exc})"
             return None

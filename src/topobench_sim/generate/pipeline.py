@@ -70,6 +70,7 @@ class Pool:
     fragile: Counter = field(default_factory=Counter)   # judged windows within tolerance of a threshold, by threshold
     rounds: list[dict] = field(default_factory=list)
     grid: dict[str, object] = field(default_factory=dict)  # what each judged environment's route oracle is made from
+    roles: dict[str, str] = field(default_factory=dict)    # each judged environment's role (roles per environment)
 
     def count(self, ctype: str, role: str | None = None) -> int:
         """Chosen cases of a type (and role)."""
@@ -231,7 +232,8 @@ class Aim:
 
 
 def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str, scenes: int, most: int,
-                revisited: float | None = None, banded: bool = False) -> Aim | None:
+                revisited: float | None = None, banded: bool = False,
+                most_by_role: dict[str, int] | None = None) -> Aim | None:
     """Validation and test worlds per scene for the next round, and what they are predicted to keep.
 
     The yield of an open (type, role) quota is what the latest earlier round of the same twin mode (else
@@ -243,7 +245,9 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
     "raise" the reverse) where the yield was measured under another mode, an expected direction (not a
     bound) unless the recipe narrows the types to bands (`banded`: a mode can push a measure out of
     them) — at most `most` worlds per scene together (the test role keeping one while it has an open
-    quota). None (the recipe's full round) when a quota is open that no earlier round kept any of."""
+    quota) — or, for a round of test sessions through existing worlds, at most `most_by_role[role]` of
+    each role (the worlds of that role there are). None (the recipe's full round) when a quota is open
+    that no earlier round kept any of."""
     need = {"val": 0, "test": 0}
     yields: dict[tuple[str, str], float] = {}
     for (t, role), n in short.items():
@@ -259,8 +263,11 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
         need[role] = max(need[role], math.ceil(margin * n / (yields[(t, role)] * scenes)))
     if not yields:
         return None
-    val = min(need["val"], most - (1 if need["test"] else 0))
-    test = min(need["test"], most - val)
+    if most_by_role is not None:
+        val, test = min(need["val"], most_by_role["val"]), min(need["test"], most_by_role["test"])
+    else:
+        val = min(need["val"], most - (1 if need["test"] else 0))
+        test = min(need["test"], most - val)
     predicted: dict[str, int] = {}
     for (t, role), y in yields.items():
         worlds = scenes * (val if role == "val" else test)
@@ -268,28 +275,53 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
     return Aim(val, test, predicted)
 
 
-def _worlds_by_role(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Aim | None) -> dict[str, int]:
-    """How many of the round's worlds are validation and test worlds."""
+def _round_roles(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Aim | None) -> dict[str, str] | None:
+    """Each new environment's role in round r (roles per environment: `aim.val` validation worlds per scene
+    when aimed), or None (roles per block of the test traversal)."""
+    if not uses_environment_roles(recipe.worlds, recipe.val_share):
+        return None
     groups: dict[str, list[str]] = {}
     for p in plans:
         groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
-    roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
-    return {role: sum(v == role for v in roles.values()) for role in ROLES}
+    return environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
 
 
-def _round_record(recipe: GeneratorRecipe, pool: Pool, r: int, mode: str, plans: list[_Plan], units: list[RenderUnit],
-                  lightings: list[str], aim: Aim | None, env_roles: bool, before: dict[tuple[str, str], int],
-                  candidates: int, in_band: int) -> dict:
+def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim: Aim | None) -> dict[str, list[int]]:
+    """The worlds of round 0 (per scene, by index k) a round of test sessions drives through: `aim.val`
+    of each scene's validation worlds and `aim.test` of its test worlds, the first by k (every world
+    without an aim or with roles per block)."""
+    out = {}
+    for _, scene in scenes:
+        ks = list(range(recipe.worlds))
+        if roles is not None and aim is not None:
+            role = {k: roles[environment(scene, 0, k, "as-is")[0]] for k in ks}
+            ks = sorted([k for k in ks if role[k] == "val"][:aim.val] + [k for k in ks if role[k] == "test"][:aim.test])
+        out[scene.name] = ks
+    return out
+
+
+def _role_worlds(recipe: GeneratorRecipe, scenes, roles: dict[str, str]) -> dict[str, int]:
+    """The fewest worlds of each role any scene has in round 0: what a round of test sessions can drive through."""
+    return {role: min(sum(roles[environment(s, 0, k, "as-is")[0]] == role for k in range(recipe.worlds))
+                      for _, s in scenes) for role in ROLES}
+
+
+def _round_record(pool: Pool, r: int, mode: str, plans: list[_Plan], units: list[RenderUnit], lightings: list[str],
+                  aim: Aim | None, roles: dict[str, str] | None, before: dict[tuple[str, str], int], candidates: int,
+                  in_band: int, sessions: bool) -> dict:
     """What the generation report says of a round: its worlds (by role), conditions, windows, what it was
-    predicted to keep and what it kept (by role), the frames its traversals hold, and the mean share of
-    the mapped regions its test tours revisited."""
+    predicted to keep and what it kept (by role), the frames it rendered, and the mean share of the mapped
+    regions its test tours revisited. A round of test sessions through round 0's worlds (`sessions`)
+    renders only its test tours and says so ("worlds_of": 0)."""
     by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
-    return {"round": r, "twins": mode, "worlds": len(plans),
-            "worlds_by_role": _worlds_by_role(recipe, plans, r, aim) if env_roles else {"val": 0, "test": 0},
+    worlds_by_role = {role: sum(roles[p.env] == role for p in plans) for role in ROLES} if roles \
+        else {"val": 0, "test": 0}
+    return {"round": r, "twins": mode, "worlds": len(plans), "worlds_by_role": worlds_by_role,
             "conditions": sorted(set(lightings)), "candidates": candidates, "in_band": in_band,
-            "predicted": aim.predicted if aim else None, "frames": _frames(units),
+            "predicted": aim.predicted if aim else None, "frames": _frames(units[1::2] if sessions else units),
             "revisited": round(float(np.mean([p.revisited for p in plans])), 4),
-            "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role}
+            "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role,
+            **({"worlds_of": 0} if sessions else {})}
 
 
 def _frames(units: list[RenderUnit]) -> int:
@@ -298,17 +330,25 @@ def _frames(units: list[RenderUnit]) -> int:
 
 
 def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, worlds: int | None = None,
-                 revisits_only: bool = False) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
+                 revisits_only: bool = False, sessions: dict[str, list[int]] | None = None
+                 ) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
     """The worlds of round r (`worlds` per scene, the recipe's by default): for each, a mapping tour of the
     mapped part and a test tour of 60% of the mapped regions and every unmapped one, under the round's
     test condition, driven as the recipe's `test_motion` says (as the map, along the planned line,
     without one); in a building whose unmapped wing is another storey, the test tour rides the lift to
     it. With `revisits_only` (every A.O. quota filled: no window the wing can give is still wanted) the
-    test tour revisits every mapped region instead and never enters the wing."""
+    test tour revisits every mapped region instead and never enters the wing. With `sessions` (scene →
+    world indices) the round builds no world: it drives another test session through those worlds of
+    round 0 (twins as they are, `mode` "as-is"), whose mapping units are round 0's, already rendered —
+    a second robot coming back to a mapped building under another condition."""
+    if sessions is not None and mode != "as-is":
+        raise ValueError(f"test sessions run through round 0's worlds as they are, not {mode!r}")
     names = [s.name for _, s in scenes]
     plans, units, lightings = [], [], []
-    for (path, scene), k in ((s, k) for s in scenes for k in range(worlds or recipe.worlds)):
-        env, wrecipe = environment(scene, r, k, mode)
+    built = 0 if sessions is not None else r  # the round whose world (and mapping tour) this is
+    for (path, scene), k in ((s, k) for s in scenes
+                             for k in (sessions[s[1].name] if sessions is not None else range(worlds or recipe.worlds))):
+        env, wrecipe = environment(scene, built, k, mode)
         wseed = wrecipe.seed
         regions, wing, grid, tour_of = _world_tours(wrecipe, platform_cameras(recipe.test_motion))
         mapped = [x for x in regions if x not in wing]
@@ -316,9 +356,9 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, 
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
         visit = mapped if revisits_only else sorted(sample | wing, key=regions.index)
         cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
-        mname, tname = f"{env}-map", f"{env}-{cond.lighting}"
+        mname, tname = f"{env}-map", f"{env}-{cond.lighting}" + (f"-s{r}" if sessions is not None else "")
         units.append(RenderUnit(path, wseed, mode, tour_of(mapped, mapped[0]), recipe.map_condition,
-                                recipe.seed, recipe.seed + r, recipe.spacing, str(out / "traversals" / mname)))
+                                recipe.seed, recipe.seed + built, recipe.spacing, str(out / "traversals" / mname)))
         start = visit[int(srng.integers(len(visit)))]
         units.append(RenderUnit(path, wseed, mode, tour_of(visit, start), cond, recipe.seed + 17 * r + 1,
                                 recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname),
@@ -340,18 +380,13 @@ class _Judged:
 
 
 def _render_and_judge(recipe: GeneratorRecipe, plans: list[_Plan], units: list[RenderUnit], model, out: Path,
-                      pool: Pool, r: int, executor: Executor, progress: bool, aim: Aim | None = None) -> list[Chosen]:
-    """Render the round's traversals and judge every window of its environments (`aim.val` of each scene's
-    validation worlds, when aimed); the eligible ones (typed, in band, one role). An environment is judged
+                      pool: Pool, r: int, executor: Executor, progress: bool,
+                      env_roles: dict[str, str] | None = None) -> list[Chosen]:
+    """Render the round's traversals and judge every window of its environments (each of the role
+    `env_roles` gives it; None: roles per block); the eligible ones (typed, in band, one role). An environment is judged
     in this process as soon as both its traversals are written, while the workers render the next ones;
     its counts join the pool's in plan order, so the round's windows and report are the same as judged
     after the last render."""
-    env_roles = None
-    if uses_environment_roles(recipe.worlds, recipe.val_share):
-        groups: dict[str, list[str]] = {}
-        for p in plans:
-            groups.setdefault(f"{p.scene}-r{r}", []).append(p.env)
-        env_roles = environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
     window_plan = WindowPlan(recipe.stride, recipe.intermediate, recipe.variants)
     if len(units) != 2 * len(plans):
         raise ValueError(f"{len(units)} units for {len(plans)} plans: _round_plans gives a map and a test unit per plan")
@@ -451,23 +486,31 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         # faithful ones make P.O. cases.
         need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
         mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
+        # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
+        # mapped part instead of the wing — as another test session through round 0's worlds, whose maps
+        # are already rendered (and the aim scales the earlier yields by what is revisited).
+        revisits_only = short["A.O."] <= 0
+        again = revisits_only and r > 0
+        mode = "as-is" if again else mode
         # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
         # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
         env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
-        # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
-        # mapped part instead of the wing (and the aim scales the earlier yields by what is revisited).
-        revisits_only = short["A.O."] <= 0
         aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                          recipe.worlds, 1.0 if revisits_only else None, banded
+                          recipe.worlds, 1.0 if revisits_only else None, banded,
+                          _role_worlds(recipe, scenes, pool.roles) if again else None
                           ) if env_roles and pool.rounds else None
+        sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim) if again else None
         plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
-                                               revisits_only)
+                                               revisits_only, sessions)
+        roles = ({p.env: pool.roles[p.env] for p in plans} if env_roles else None) if again \
+            else _round_roles(recipe, plans, r, aim)
+        pool.roles.update(roles or {})
         judged_before = sum(pool.windows.values())
-        found = _render_and_judge(recipe, plans, units, model, out, pool, r, executor, progress, aim)
+        found = _render_and_judge(recipe, plans, units, model, out, pool, r, executor, progress, roles)
         before = {k: pool.count(*k) for k in want}
         _select(pool, found, recipe, want)
-        pool.rounds.append(_round_record(recipe, pool, r, mode, plans, units, lightings, aim, env_roles, before,
-                                         sum(pool.windows.values()) - judged_before, len(found)))
+        pool.rounds.append(_round_record(pool, r, mode, plans, units, lightings, aim, roles, before,
+                                         sum(pool.windows.values()) - judged_before, len(found), again))
 
     _prune_unused(out, pool)
     if recipe.mapping_model != recipe.model:

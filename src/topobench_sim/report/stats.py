@@ -119,7 +119,7 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
              " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
              _band(*report["bands"][t])] for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]), str(r.get("frames", "")),
+    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]) + (" (round 0's, again)" if "worlds_of" in r else ""), str(r.get("frames", "")),
                f"{r['revisited']:.2f}" if "revisited" in r else "", ", ".join(r["conditions"]),
                str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["predicted"].items()) if r.get("predicted") else "—",
@@ -141,6 +141,8 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
                "A.O. quota is filled: the unmapped wing is skipped)." if any("revisited" in r for r in report["rounds"]) else "")
             + (" A round with a prediction had only the worlds the earlier rounds' yields said its open quotas "
                "need (docs/generation.md, \"Aiming\")." if any(r.get("predicted") for r in report["rounds"]) else "")
+            + (" Round 0's, again: a test session through worlds round 0 built, under another condition; their maps "
+               "were not rendered again, and its frames are its test tours'." if any("worlds_of" in r for r in report["rounds"]) else "")
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
             + (match_markdown(report["match"]) if "match" in report else ""))
 
