@@ -76,3 +76,14 @@ def test_an_aimed_round_draws_its_validation_worlds_by_the_seeded_shuffle():
     assert environment_roles(groups, 0.2, seed=5, n_val=2) == roles
     assert list(environment_roles(groups, 0.2, seed=5, n_val=3).values()) == ["val"] * 3
     assert sorted(environment_roles(groups, 0.2, seed=5).values()) == ["test", "test", "val"]  # the share's rule
+
+
+def test_a_round_of_test_sessions_is_capped_at_the_worlds_of_each_role_round_0_built():
+    # Another test session per world of round 0, which has one validation and six test worlds per scene:
+    # the test role's 1.5 · 167 / (8 · 4) = 7.8 → 8 worlds asked, 6 there; validation 1.5 · 40 / (9 · 4)
+    # = 1.7 → 2 asked, 1 there, and neither takes from the other's. Predicted: min(167, 8 · 24) and
+    # min(40, 9 · 4).
+    rounds = [_round("as-is", 4, 24, val={"P.O.": 36}, test={"P.O.": 192}, revisited=1.0)]
+    short = {("P.O.", "val"): 40, ("P.O.", "test"): 167}
+    aim = aimed_round(rounds, short, "as-is", scenes=4, most=7, revisited=1.0, most_by_role={"val": 1, "test": 6})
+    assert aim == Aim(1, 6, {"P.O.": 167 + 36})

@@ -3,15 +3,16 @@ built and toured as generation tours them, and each has an unmapped wing where w
 run more than the halo from every mapped keyframe (the A.O. material). `make demo` generates the
 demo recipe in full."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from topobench_sim.generate.pipeline import _round_plans
+from topobench_sim.generate.pipeline import Aim, _round_plans, _round_roles, _sessions
 from topobench_sim.generate.recipe import load_generator
 from topobench_sim.generate.real import is_real_recipe
-from topobench_sim.generate.units import unit_route, variant_recipe
+from topobench_sim.generate.units import environment, unit_route, variant_recipe
 from topobench_sim.world import build_world, load_recipe
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -68,3 +69,29 @@ def test_once_every_ao_quota_is_filled_the_test_tours_revisit_the_whole_map_and_
         assert plan.revisited == 1.0
     plans, _, _ = _round_plans(recipe, scenes, 1, "lower", tmp_path, 1)
     assert all(0 < p.revisited < 1 for p in plans)  # a sample of the mapped regions, and the wing
+
+
+def test_a_round_of_test_sessions_drives_a_new_test_tour_through_round_0s_worlds_and_renders_no_map(tmp_path):
+    # Once every A.O. quota is filled, a later round builds no world: another robot comes back to the
+    # mapped buildings of round 0 under another condition. Its mapping units are round 0's own (on disk,
+    # not rendered again); its test tours are new ones, named apart, through every mapped region; each
+    # world keeps the role round 0 gave it, and the aim picks the first worlds of each role.
+    recipe = replace(load_generator(ROOT / "generators" / "topobench-sim.yaml"), worlds=5)  # roles per world
+    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes[:1]]
+    plans0, units0, lights0 = _round_plans(recipe, scenes, 0, "as-is", tmp_path)
+    roles = _round_roles(recipe, plans0, 0, None)
+    sessions = _sessions(recipe, scenes, roles, Aim(1, 2))
+    for _, scene in scenes:
+        picked = [roles[environment(scene, 0, k, "as-is")[0]] for k in sessions[scene.name]]
+        assert sorted(picked) == ["test", "test", "val"], scene.name
+    plans, units, lights = _round_plans(recipe, scenes, 2, "as-is", tmp_path, None, True, sessions)
+    first = {u.out: u for u in units0[::2]}
+    old_tests = {u.out for u in units0[1::2]}
+    for plan, map_unit, test_unit in zip(plans, units[::2], units[1::2]):
+        assert first[map_unit.out] == map_unit, plan.env  # round 0's mapping unit, bytes and all
+        assert test_unit.out not in old_tests and test_unit.fidelity_mode == "as-is"
+        assert set(test_unit.waypoints) == set(map_unit.waypoints) and plan.revisited == 1.0
+    before = dict(zip([p.env for p in plans0], lights0))
+    assert all(before[p.env] != light for p, light in zip(plans, lights))  # another condition than round 0's
+    with pytest.raises(ValueError, match="as they are"):
+        _round_plans(recipe, scenes, 1, "lower", tmp_path, None, True, sessions)
