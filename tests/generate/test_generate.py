@@ -227,3 +227,28 @@ def test_a_generated_split_records_what_computed_it(tiny_split):
     assert built["numpy"] == np.__version__ and built["machine"] and built["cpu"]
     assert built["onnxruntime"] and built["pyrender"] and built["trimesh"] and built["opencv"]
     assert {"numpy_simd", "openblas_core"} <= set(built)  # None where this NumPy cannot say
+
+
+def test_once_ao_is_filled_later_rounds_are_test_sessions_through_the_first_world(tmp_path):
+    # One A.O. case wanted: round 0 fills it, and the rounds after it build no world. Each drives another
+    # test session through round 0's world (one world, roles per block): the mapping traversal stays the
+    # one round 0 rendered, the sessions' test traversals are named by round, and every case still
+    # re-derives from poses and descriptors with validation and test cases apart.
+    recipe = write_tiny_recipe(tmp_path / "recipe")
+    recipe.write_text(recipe.read_text().replace("cases: {A+P: 2, P.O.: 4, A.O.: 2}", "cases: {A+P: 1, P.O.: 6, A.O.: 1}"))
+    out = tmp_path / "split"
+    r = run("generate", recipe, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    rounds = json.loads((out / "generation" / "report.json").read_text())["rounds"]
+    assert len(rounds) >= 2 and "worlds_of" not in rounds[0]
+    assert all(x["worlds_of"] == 0 and x["twins"] == "as-is" and x["revisited"] == 1.0 for x in rounds[1:])
+    split = read_split(out)
+    assert {c.map.traversal for c in split.cases} == {"tiny-corridor-map"}
+    tests = {c.test.traversal for c in split.cases}
+    assert any(re.fullmatch(r"tiny-corridor-dusk-s[1-9]", t) for t in tests), tests
+    assert _check(out, load_generator(recipe)) == {"A+P": 1, "P.O.": 6, "A.O.": 1}
+    meta = json.loads((out / "traversals" / "tiny-corridor-map" / "meta.json").read_text())
+    assert rounds[0]["frames"] > sum(x["frames"] for x in rounds[1:]) / len(rounds[1:])  # a session: its test frames only
+    assert meta["condition"] == "day"
+    sessions = [out / "traversals" / t / "frames.csv" for t in tests if re.search(r"-s[1-9]$", t)]
+    assert (out / "traversals" / "tiny-corridor-map" / "frames.csv").stat().st_mtime < min(f.stat().st_mtime for f in sessions)

@@ -93,5 +93,14 @@ def test_a_round_of_test_sessions_drives_a_new_test_tour_through_round_0s_worlds
         assert set(test_unit.waypoints) == set(map_unit.waypoints) and plan.revisited == 1.0
     before = dict(zip([p.env for p in plans0], lights0))
     assert all(before[p.env] != light for p, light in zip(plans, lights))  # another condition than round 0's
+    # A later session takes a condition the world has not been toured in while one is left (round 3 of
+    # three conditions would be round 0's again), then the round's own: the same condition another day.
+    had = {p.env: [q.condition, p.condition] for p, q in zip(plans, [plans0[[x.env for x in plans0].index(p.env)] for p in plans])}
+    third, _, _ = _round_plans(recipe, scenes, 3, "as-is", tmp_path, None, True, sessions, had)
+    assert all(t.condition not in had[t.env] for t in third)
+    full = {e: [0, 1, 2] for e in had}
+    again, _, _ = _round_plans(recipe, scenes, 3, "as-is", tmp_path, None, True, sessions, full)
+    ks = sessions[scenes[0][1].name]  # the plans follow the session worlds' order
+    assert [p.condition for p in again] == [(3 + k) % 3 for k in ks]
     with pytest.raises(ValueError, match="as they are"):
         _round_plans(recipe, scenes, 1, "lower", tmp_path, None, True, sessions)

@@ -71,6 +71,7 @@ class Pool:
     rounds: list[dict] = field(default_factory=list)
     grid: dict[str, object] = field(default_factory=dict)  # what each judged environment's route oracle is made from
     roles: dict[str, str] = field(default_factory=dict)    # each judged environment's role (roles per environment)
+    conditions: dict[str, list[int]] = field(default_factory=dict)  # the test conditions each environment was toured in
 
     def count(self, ctype: str, role: str | None = None) -> int:
         """Chosen cases of a type (and role)."""
@@ -187,8 +188,8 @@ def _prepare_out(out: Path, recipe: GeneratorRecipe, force: bool) -> None:
 @dataclass(frozen=True)
 class _Plan:
     """One environment of a round: its traversals, what its route oracle is made from (the world's
-    walkable grid, or a building's StoreyGrid), its scene, and the share of its mapped regions the test
-    tour revisits."""
+    walkable grid, or a building's StoreyGrid), its scene, the share of its mapped regions the test
+    tour revisits, and the test condition's index in the recipe."""
 
     env: str
     scene: str
@@ -196,6 +197,7 @@ class _Plan:
     test_name: str
     grid: object
     revisited: float
+    condition: int
 
 
 def _world_tours(wrecipe, cameras: tuple[float, ...] = ()):
@@ -306,22 +308,22 @@ def _role_worlds(recipe: GeneratorRecipe, scenes, roles: dict[str, str]) -> dict
                       for _, s in scenes) for role in ROLES}
 
 
-def _round_record(pool: Pool, r: int, mode: str, plans: list[_Plan], units: list[RenderUnit], lightings: list[str],
-                  aim: Aim | None, roles: dict[str, str] | None, before: dict[tuple[str, str], int], candidates: int,
-                  in_band: int, sessions: bool) -> dict:
+def _round_record(pool: Pool, r: int, rd: _Round, before: dict[tuple[str, str], int], candidates: int,
+                  in_band: int) -> dict:
     """What the generation report says of a round: its worlds (by role), conditions, windows, what it was
     predicted to keep and what it kept (by role), the frames it rendered, and the mean share of the mapped
-    regions its test tours revisited. A round of test sessions through round 0's worlds (`sessions`)
-    renders only its test tours and says so ("worlds_of": 0)."""
+    regions its test tours revisited. A round of test sessions through round 0's worlds renders only its
+    test tours and says so ("worlds_of": 0)."""
+    plans, units, roles = rd.plans, rd.units, rd.roles
     by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
     worlds_by_role = {role: sum(roles[p.env] == role for p in plans) for role in ROLES} if roles \
         else {"val": 0, "test": 0}
-    return {"round": r, "twins": mode, "worlds": len(plans), "worlds_by_role": worlds_by_role,
-            "conditions": sorted(set(lightings)), "candidates": candidates, "in_band": in_band,
-            "predicted": aim.predicted if aim else None, "frames": _frames(units[1::2] if sessions else units),
+    return {"round": r, "twins": rd.mode, "worlds": len(plans), "worlds_by_role": worlds_by_role,
+            "conditions": sorted(set(rd.lightings)), "candidates": candidates, "in_band": in_band,
+            "predicted": rd.aim.predicted if rd.aim else None, "frames": _frames(units[1::2] if rd.sessions else units),
             "revisited": round(float(np.mean([p.revisited for p in plans])), 4),
             "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role,
-            **({"worlds_of": 0} if sessions else {})}
+            **({"worlds_of": 0} if rd.sessions else {})}
 
 
 def _frames(units: list[RenderUnit]) -> int:
@@ -330,8 +332,8 @@ def _frames(units: list[RenderUnit]) -> int:
 
 
 def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, worlds: int | None = None,
-                 revisits_only: bool = False, sessions: dict[str, list[int]] | None = None
-                 ) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
+                 revisits_only: bool = False, sessions: dict[str, list[int]] | None = None,
+                 had: dict[str, list[int]] | None = None) -> tuple[list[_Plan], list[RenderUnit], list[str]]:
     """The worlds of round r (`worlds` per scene, the recipe's by default): for each, a mapping tour of the
     mapped part and a test tour of 60% of the mapped regions and every unmapped one, under the round's
     test condition, driven as the recipe's `test_motion` says (as the map, along the planned line,
@@ -340,7 +342,9 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, 
     test tour revisits every mapped region instead and never enters the wing. With `sessions` (scene →
     world indices) the round builds no world: it drives another test session through those worlds of
     round 0 (twins as they are, `mode` "as-is"), whose mapping units are round 0's, already rendered —
-    a second robot coming back to a mapped building under another condition."""
+    a second robot coming back to a mapped building under a test condition the world's earlier test
+    tours (`had`: environment → condition indices) have not had, while one is left (then the round's
+    own, as a fresh world's: the same condition on another day)."""
     if sessions is not None and mode != "as-is":
         raise ValueError(f"test sessions run through round 0's worlds as they are, not {mode!r}")
     names = [s.name for _, s in scenes]
@@ -355,7 +359,11 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, 
         srng = np.random.default_rng([recipe.seed, r, len(regions), len(names), names.index(scene.name)] + ([k] if k else []))
         sample = {mapped[i] for i in srng.permutation(len(mapped))[: max(2, int(0.6 * len(mapped)))]}
         visit = mapped if revisits_only else sorted(sample | wing, key=regions.index)
-        cond = recipe.test_conditions[(r + k) % len(recipe.test_conditions)]
+        n = len(recipe.test_conditions)
+        j = (r + k) % n
+        if sessions is not None:
+            j = next((i % n for i in range(r + k, r + k + n) if i % n not in (had or {}).get(env, ())), j)
+        cond = recipe.test_conditions[j]
         mname, tname = f"{env}-map", f"{env}-{cond.lighting}" + (f"-s{r}" if sessions is not None else "")
         units.append(RenderUnit(path, wseed, mode, tour_of(mapped, mapped[0]), recipe.map_condition,
                                 recipe.seed, recipe.seed + built, recipe.spacing, str(out / "traversals" / mname)))
@@ -364,7 +372,7 @@ def _round_plans(recipe: GeneratorRecipe, scenes, r: int, mode: str, out: Path, 
                                 recipe.seed + 31 * r + 3, recipe.spacing, str(out / "traversals" / tname),
                                 recipe.test_motion))  # the intermediate stretch and the test: one traversal
         plans.append(_Plan(env, scene.name, mname, tname, grid,  # the oracle is rebuilt from the grid
-                           len(set(visit) - wing) / len(mapped)))
+                           len(set(visit) - wing) / len(mapped), j))
         lightings.append(cond.lighting)
     return plans, units, lightings
 
@@ -449,6 +457,55 @@ def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Execu
     return [Path(u.out) for u in units]
 
 
+@dataclass(frozen=True)
+class _Round:
+    """What a round renders and judges: its twin mode, aim, plans and units (a map and a test unit per
+    plan), test lightings, each environment's role (None: roles per block), and whether it is a round
+    of test sessions through round 0's worlds."""
+
+    mode: str
+    aim: Aim | None
+    plans: list[_Plan]
+    units: list[RenderUnit]
+    lightings: list[str]
+    roles: dict[str, str] | None
+    sessions: bool
+
+
+def _next_round(recipe: GeneratorRecipe, scenes, pool: Pool, want: dict[tuple[str, str], int], r: int,
+                short: dict[str, int], banded: bool, out: Path) -> _Round:
+    """Round r, composed from what the pool holds (its roles recorded in the pool)."""
+    # Adjust the twins towards what is missing most: exact twins make A+P and A.O. cases, less
+    # faithful ones make P.O. cases.
+    need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
+    mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
+    # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
+    # mapped part instead of the wing — as another test session through round 0's worlds, whose maps
+    # are already rendered (and the aim scales the earlier yields by what is revisited).
+    revisits_only = short["A.O."] <= 0
+    again = revisits_only and r > 0
+    env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
+    if again and env_roles:  # a role that still wants cases but has no world in round 0 gets new worlds instead
+        have = _role_worlds(recipe, scenes, pool.roles)
+        again = all(have[role] > 0 for (t, role), n in want.items() if n > pool.count(t, role))
+    mode = "as-is" if again else mode
+    # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
+    # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
+    aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
+                      recipe.worlds, 1.0 if revisits_only else None, banded,
+                      _role_worlds(recipe, scenes, pool.roles) if again else None
+                      ) if env_roles and pool.rounds else None
+    sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim) if again else None
+    plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
+                                           revisits_only, sessions, pool.conditions)
+    roles = ({p.env: pool.roles[p.env] for p in plans} if env_roles else None) if again \
+        else _round_roles(recipe, plans, r, aim)
+    pool.roles.update(roles or {})
+    for p in plans:
+        pool.conditions.setdefault(p.env, []).append(p.condition)
+    return _Round(mode, aim, plans, units, lightings, roles, again)
+
+
 def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), force: bool = False,
              progress: bool = True, match: Path | None = None, match_bands: int = DEFAULT_BANDS) -> dict:
     """Generate the split a recipe describes into `out` — calibrated to the reference split `match`
@@ -474,7 +531,7 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
     train_dirs = _render_training(recipe, scenes, out, executor, progress)
     model = fitted_model(base, train_dirs, out, dim=recipe.whitening_dim, progress=progress)
 
-    # 2. Rounds of world variants until every (type, role) count is filled.
+    # 2. Rounds of world variants (then of test sessions through round 0's) until every (type, role) count is filled.
     want = quotas(recipe)
     banded = bool(recipe.strata) or recipe.bands != default_bands(recipe.measure)  # types narrowed to bands
     pool = Pool()
@@ -482,35 +539,12 @@ def generate(recipe_path: Path, out: Path, executor: Executor = Executor(), forc
         short = {t: recipe.cases[t] - pool.count(t) for t in CASE_TYPES}
         if not any(v > 0 for v in short.values()):
             break
-        # Adjust the twins towards what is missing most: exact twins make A+P and A.O. cases, less
-        # faithful ones make P.O. cases.
-        need = {t: short[t] / max(1, recipe.cases[t]) for t in CASE_TYPES}
-        mode = "as-is" if r == 0 else ("lower" if need["P.O."] > max(need["A+P"], need["A.O."]) else "raise")
-        # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
-        # mapped part instead of the wing — as another test session through round 0's worlds, whose maps
-        # are already rendered (and the aim scales the earlier yields by what is revisited).
-        revisits_only = short["A.O."] <= 0
-        again = revisits_only and r > 0
-        mode = "as-is" if again else mode
-        # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
-        # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
-        env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
-        aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                          recipe.worlds, 1.0 if revisits_only else None, banded,
-                          _role_worlds(recipe, scenes, pool.roles) if again else None
-                          ) if env_roles and pool.rounds else None
-        sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim) if again else None
-        plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
-                                               revisits_only, sessions)
-        roles = ({p.env: pool.roles[p.env] for p in plans} if env_roles else None) if again \
-            else _round_roles(recipe, plans, r, aim)
-        pool.roles.update(roles or {})
+        rd = _next_round(recipe, scenes, pool, want, r, short, banded, out)
         judged_before = sum(pool.windows.values())
-        found = _render_and_judge(recipe, plans, units, model, out, pool, r, executor, progress, roles)
+        found = _render_and_judge(recipe, rd.plans, rd.units, model, out, pool, r, executor, progress, rd.roles)
         before = {k: pool.count(*k) for k in want}
         _select(pool, found, recipe, want)
-        pool.rounds.append(_round_record(pool, r, mode, plans, units, lightings, aim, roles, before,
-                                         sum(pool.windows.values()) - judged_before, len(found), again))
+        pool.rounds.append(_round_record(pool, r, rd, before, sum(pool.windows.values()) - judged_before, len(found)))
 
     _prune_unused(out, pool)
     if recipe.mapping_model != recipe.model:

@@ -141,8 +141,9 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
                "A.O. quota is filled: the unmapped wing is skipped)." if any("revisited" in r for r in report["rounds"]) else "")
             + (" A round with a prediction had only the worlds the earlier rounds' yields said its open quotas "
                "need (docs/generation.md, \"Aiming\")." if any(r.get("predicted") for r in report["rounds"]) else "")
-            + (" Round 0's, again: a test session through worlds round 0 built, under another condition; their maps "
-               "were not rendered again, and its frames are its test tours'." if any("worlds_of" in r for r in report["rounds"]) else "")
+            + (" Round 0's, again: a test session through worlds round 0 built, under a test condition each world "
+               "has not had while the recipe has one left; their maps were not rendered again, and its frames are "
+               "its test tours'." if any("worlds_of" in r for r in report["rounds"]) else "")
             + "\n\n## Measured ambiguity\n\n" + ratio_table(cases) + "\n\n![ratios](ratios.png)\n"
             + (match_markdown(report["match"]) if "match" in report else ""))
 
