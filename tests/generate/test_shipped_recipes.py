@@ -104,3 +104,18 @@ def test_a_round_of_test_sessions_drives_a_new_test_tour_through_round_0s_worlds
     assert [p.condition for p in again] == [(3 + k) % 3 for k in ks]
     with pytest.raises(ValueError, match="as they are"):
         _round_plans(recipe, scenes, 1, "lower", tmp_path, None, True, sessions)
+
+
+def test_sessions_serve_the_p_o_cases_and_new_worlds_with_exact_twins_the_a_p_cases(tmp_path):
+    # With every A.O. quota filled, a round for P.O. (what half-faithful twins were for) drives test
+    # sessions through round 0's worlds; a round for A+P builds new worlds with exact twins, as before.
+    from topobench_sim.generate.pipeline import Pool, _next_round, quotas
+
+    recipe = load_generator(ROOT / "generators" / "tiny.yaml")
+    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
+    want = quotas(recipe)
+    po = _next_round(recipe, scenes, Pool(), want, 1, {"A+P": 0, "P.O.": 3, "A.O.": 0}, False, tmp_path)
+    assert po.sessions and po.mode == "as-is" and po.plans[0].test_name.endswith("-s1")
+    ap = _next_round(recipe, scenes, Pool(), want, 1, {"A+P": 2, "P.O.": 0, "A.O.": 0}, False, tmp_path)
+    assert not ap.sessions and ap.mode == "raise" and ap.units[0].fidelity_mode == "raise"
+    assert ap.plans[0].revisited == 1.0  # no wing: A.O. is filled
