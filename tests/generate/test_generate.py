@@ -230,25 +230,26 @@ def test_a_generated_split_records_what_computed_it(tiny_split):
 
 
 def test_once_ao_is_filled_later_rounds_are_test_sessions_through_the_first_world(tmp_path):
-    # One A.O. case wanted: round 0 fills it, and the rounds after it build no world. Each drives another
-    # test session through round 0's world (one world, roles per block): the mapping traversal stays the
-    # one round 0 rendered, the sessions' test traversals are named by round, and every case still
-    # re-derives from poses and descriptors with validation and test cases apart.
+    # One A.O. case wanted: round 0 fills it. A later round that wants P.O. most builds no world: it drives
+    # another test session through round 0's world (one world, roles per block), whose mapping traversal
+    # is the one round 0 rendered; one that wants A+P most builds a new world with exact twins. Every case
+    # still re-derives from poses and descriptors, validation and test cases apart.
     recipe = write_tiny_recipe(tmp_path / "recipe")
     recipe.write_text(recipe.read_text().replace("cases: {A+P: 2, P.O.: 4, A.O.: 2}", "cases: {A+P: 1, P.O.: 6, A.O.: 1}"))
     out = tmp_path / "split"
     r = run("generate", recipe, "--out", out, "--quiet")
     assert r.returncode == 0, r.stderr
     rounds = json.loads((out / "generation" / "report.json").read_text())["rounds"]
-    assert len(rounds) >= 2 and "worlds_of" not in rounds[0]
-    assert all(x["worlds_of"] == 0 and x["twins"] == "as-is" and x["revisited"] == 1.0 for x in rounds[1:])
-    split = read_split(out)
-    assert {c.map.traversal for c in split.cases} == {"tiny-corridor-map"}
-    tests = {c.test.traversal for c in split.cases}
-    assert any(re.fullmatch(r"tiny-corridor-dusk-s[1-9]", t) for t in tests), tests
+    sessions = [x for x in rounds if "worlds_of" in x]
+    assert sessions and "worlds_of" not in rounds[0]
+    assert all(x["twins"] == "as-is" and x["revisited"] == 1.0 for x in sessions)
+    assert all(x["twins"] == "raise" for x in rounds[1:] if "worlds_of" not in x)  # for A+P: exact twins
     assert _check(out, load_generator(recipe)) == {"A+P": 1, "P.O.": 6, "A.O.": 1}
-    meta = json.loads((out / "traversals" / "tiny-corridor-map" / "meta.json").read_text())
-    assert rounds[0]["frames"] > sum(x["frames"] for x in rounds[1:]) / len(rounds[1:])  # a session: its test frames only
-    assert meta["condition"] == "day"
-    sessions = [out / "traversals" / t / "frames.csv" for t in tests if re.search(r"-s[1-9]$", t)]
-    assert (out / "traversals" / "tiny-corridor-map" / "frames.csv").stat().st_mtime < min(f.stat().st_mtime for f in sessions)
+    split = read_split(out)
+    named = {f"-s{x['round']}" for x in sessions}
+    of_sessions = [c for c in split.cases if re.search(r"-s[1-9]$", c.test.traversal)]
+    assert of_sessions and all(c.test.traversal[-3:] in named for c in of_sessions)
+    assert {c.map.traversal for c in of_sessions} == {"tiny-corridor-map"}  # round 0's map, not a new one
+    first_map = (out / "traversals" / "tiny-corridor-map" / "frames.csv").stat().st_mtime
+    assert first_map < min((out / "traversals" / c.test.traversal / "frames.csv").stat().st_mtime for c in of_sessions)
+    assert all(x["frames"] < rounds[0]["frames"] for x in sessions)  # a session: its test frames only
