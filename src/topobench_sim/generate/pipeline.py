@@ -288,6 +288,11 @@ def _round_roles(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Aim |
     return environment_roles(groups, recipe.val_share, recipe.seed, None if aim is None else aim.val)
 
 
+def _first_roles(recipe: GeneratorRecipe, scene, roles: dict[str, str]) -> list[str]:
+    """The role round 0 gave each of a scene's worlds, by index k."""
+    return [roles[environment(scene, 0, k, "as-is")[0]] for k in range(recipe.worlds)]
+
+
 def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim: Aim | None) -> dict[str, list[int]]:
     """The worlds of round 0 (per scene, by index k) a round of test sessions drives through: `aim.val`
     of each scene's validation worlds and `aim.test` of its test worlds, the first by k (every world
@@ -296,7 +301,7 @@ def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim
     for _, scene in scenes:
         ks = list(range(recipe.worlds))
         if roles is not None and aim is not None:
-            role = {k: roles[environment(scene, 0, k, "as-is")[0]] for k in ks}
+            role = _first_roles(recipe, scene, roles)
             ks = sorted([k for k in ks if role[k] == "val"][:aim.val] + [k for k in ks if role[k] == "test"][:aim.test])
         out[scene.name] = ks
     return out
@@ -304,8 +309,7 @@ def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim
 
 def _role_worlds(recipe: GeneratorRecipe, scenes, roles: dict[str, str]) -> dict[str, int]:
     """The fewest worlds of each role any scene has in round 0: what a round of test sessions can drive through."""
-    return {role: min(sum(roles[environment(s, 0, k, "as-is")[0]] == role for k in range(recipe.worlds))
-                      for _, s in scenes) for role in ROLES}
+    return {role: min(_first_roles(recipe, s, roles).count(role) for _, s in scenes) for role in ROLES}
 
 
 def _round_record(pool: Pool, r: int, rd: _Round, before: dict[tuple[str, str], int], candidates: int,
@@ -488,15 +492,14 @@ def _next_round(recipe: GeneratorRecipe, scenes, pool: Pool, want: dict[tuple[st
     revisits_only = short["A.O."] <= 0
     again = revisits_only and mode == "lower"
     env_roles = uses_environment_roles(recipe.worlds, recipe.val_share)
-    if again and env_roles:  # a role that still wants cases but has no world in round 0 gets new worlds instead
-        have = _role_worlds(recipe, scenes, pool.roles)
+    have = _role_worlds(recipe, scenes, pool.roles) if again and env_roles else None
+    if have is not None:  # a role that still wants cases but has no world in round 0 gets new worlds instead
         again = all(have[role] > 0 for (t, role), n in want.items() if n > pool.count(t, role))
     mode = "as-is" if again else mode
     # Aim (roles per environment): only the validation and test worlds the earlier rounds' yields say
     # the open quotas need; the first round, or one without a prediction, is the recipe's full round.
     aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
-                      recipe.worlds, 1.0 if revisits_only else None, banded,
-                      _role_worlds(recipe, scenes, pool.roles) if again else None
+                      recipe.worlds, 1.0 if revisits_only else None, banded, have if again else None
                       ) if env_roles and pool.rounds else None
     sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim) if again else None
     plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
