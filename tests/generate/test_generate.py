@@ -14,10 +14,13 @@ import pytest
 
 from topobench_sim.check import check_split
 from topobench_sim.errors import InputError
+from topobench_sim.generate.pipeline import _round_plans
 from topobench_sim.generate.recipe import load_generator
+from topobench_sim.generate.units import run_unit
 from topobench_sim.io.descriptors import read_descriptors
 from topobench_sim.io.split import read_split
 from topobench_sim.vpr.split_models import split_model
+from topobench_sim.world import load_recipe
 
 from tests.conftest import TINY_SCENE, TOPOBENCH, write_tiny_recipe
 from tests.conftest import topobench as run  # in-process: the CLI without process start-up
@@ -253,3 +256,15 @@ def test_once_ao_is_filled_later_rounds_are_test_sessions_through_the_first_worl
     first_map = (out / "traversals" / "tiny-corridor-map" / "frames.csv").stat().st_mtime
     assert first_map < min((out / "traversals" / c.test.traversal / "frames.csv").stat().st_mtime for c in of_sessions)
     assert all(x["frames"] < rounds[0]["frames"] for x in sessions)  # a session: its test frames only
+    # What a session reuses equals a full render: its own mapping unit, rendered afresh elsewhere, gives the
+    # same bytes, file for file, as the map on disk that round 0 wrote.
+    gen = load_generator(recipe)
+    scenes = [(str(p), load_recipe(p)) for p in gen.scenes]
+    first = sessions[0]["round"]
+    _, units, _ = _round_plans(gen, scenes, first, "as-is", tmp_path / "fresh", None, True, {scenes[0][1].name: [0]})
+    fresh = Path(run_unit(units[0]))
+    reused = out / "traversals" / "tiny-corridor-map"
+    assert fresh != reused and fresh.name == reused.name
+    names = sorted(p.relative_to(reused) for p in reused.rglob("*") if p.is_file())
+    assert names and names == sorted(p.relative_to(fresh) for p in fresh.rglob("*") if p.is_file())
+    assert all((reused / n).read_bytes() == (fresh / n).read_bytes() for n in names)
