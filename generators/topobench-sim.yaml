@@ -1,8 +1,10 @@
 # The full synthetic benchmark: 629 cases in the proportions of the paper's Table II
-# (51 A+P, 384 P.O., 194 A.O.) from 35 worlds a round (five scenes, seven world seeds each; later
-# rounds only as many as the quotas still open need), both variants, three test conditions cycled
-# over the worlds. Test tours are driven as a second robot would (test_motion: off the map's line,
-# at another speed, looking around; docs/generation.md says where each value comes from), and
+# (51 A+P, 384 P.O., 194 A.O.) from 25 buildings (five scenes, five world seeds each), each mapped
+# once and toured in up to three test sessions, one per test condition, as real datasets are (one
+# mapping run, several query runs): round 0 builds the worlds; later rounds send another session
+# through them, only as many as the quotas still open need (docs/generation.md, "Rounds").
+# Test tours are driven as a second robot would (test_motion: off the map's line, at another
+# speed, looking around; docs/generation.md says where each value comes from), and
 # office-storeys' unmapped wing is a whole identical floor (the robot took the lift to the wrong one).
 #   topobench generate topobench-sim --out SPLIT --jobs 2
 # Measured run time and the manifest to verify against: docs/results.md.
@@ -10,7 +12,7 @@ name: topobench-sim
 seed: 2026
 scenes: [scenes/corridor-rooms.yaml, scenes/office-cubicles.yaml, scenes/apartment.yaml, scenes/corridor-long.yaml,
          scenes/office-storeys.yaml]
-worlds: 7
+worlds: 5
 model: dinov2s-b6-vlad
 whitening_dim: 64
 cases: {A+P: 51, P.O.: 384, A.O.: 194}
