@@ -2,12 +2,16 @@
 the ceiling of a render that skips them.
 
 Issue 28 asked generation to skip, before drawing, the keyframes no candidate window of a still-wanted
-type can include. A window of L test keyframes (one every `stride`) can be a revisit only if its last
-keyframe has pose ground truth (DESIGN §3), and novel only if every keyframe lies farther than the halo
-from the map; in the loop variant up to `intermediate` keyframes before it belong to the case too. A
-test keyframe is counted usable when some such window, or its intermediate stretch, includes it; the
-others are what a pose-level skip could save. Round 0's test tours and the later sessions are counted
-apart, and, for the sessions (which want P.O. only), the keyframes of no possible revisit window.
+type can include. Windows are L consecutive test keyframes, one ending every `stride` keyframes. A
+window can be a revisit only if its last keyframe has pose ground truth against the map (DESIGN §3;
+counting the loop variant's intermediate keyframes as well changes no keyframe here), and novel only
+if every keyframe lies farther than the halo from the map; in the loop variant up to `intermediate`
+keyframes before it belong to the case too. A test keyframe is counted usable when some such window,
+or its intermediate stretch, includes it; the others are what a pose-level skip could save (most of
+them a tour's last keyframe, which no window ends on at this stride). Round 0's test tours and the
+later sessions are counted apart, and, for the sessions (which want P.O. only), the keyframes of no
+possible revisit window. Only the traversals the split keeps are read: a test traversal that gave no
+case was removed when the split was written, and its frames are not counted.
 
 Run: .venv/bin/python benchmarks/render_usable.py out/sim
 """

@@ -486,8 +486,8 @@ def _next_round(recipe: GeneratorRecipe, scenes, pool: Pool, want: dict[tuple[st
     # Every A.O. quota filled: only novel windows can be A.O., so the test tours revisit the whole
     # mapped part instead of the wing (and the aim scales the earlier yields by what is revisited). Where
     # P.O. is then wanted most, they do it as another test session through round 0's worlds, twins as they
-    # are, whose maps are already rendered: in the full benchmark 35 sessions kept 196 P.O. cases from 3 127
-    # frames, where 30 new worlds with half-faithful twins had kept 207 from 6 093. Where A+P is wanted
+    # are, whose maps are already rendered (measured on the full benchmark of 35 worlds: 35 sessions kept 196
+    # P.O. cases from 3 127 frames, where 30 new worlds with half-faithful twins had kept 207 from 6 093). Where A+P is wanted
     # most, new worlds with exact twins make it (a session's twins stay as they were).
     revisits_only = short["A.O."] <= 0
     again = revisits_only and mode == "lower"
