@@ -87,3 +87,23 @@ def test_a_round_of_test_sessions_is_capped_at_the_worlds_of_each_role_round_0_b
     short = {("P.O.", "val"): 40, ("P.O.", "test"): 167}
     aim = aimed_round(rounds, short, "as-is", scenes=4, most=7, revisited=1.0, most_by_role={"val": 1, "test": 6})
     assert aim == Aim(1, 6, {"P.O.": 167 + 36})
+
+
+def test_the_last_few_cases_of_a_session_round_take_sessions_in_only_as_many_scenes_as_they_need():
+    # As in the full benchmark's third round: a session round through five scenes' worlds kept 57
+    # validation P.O. cases on 5 validation worlds (11.4 each); 4 are missing. 1.5 · 4 / 11.4 = 0.53 → one
+    # session in all, so one scene takes part, not five. Predicted: min(4, 11.4 · 1) = 4.
+    rounds = [_round("as-is", 5, 20, val={"P.O.": 57}, test={"P.O.": 208}, revisited=1.0)]
+    short = {("P.O.", "val"): 4, ("P.O.", "test"): 0}
+    aim = aimed_round(rounds, short, "as-is", scenes=5, most=5, revisited=1.0, most_by_role={"val": 1, "test": 4})
+    assert aim == Aim(1, 0, {"P.O.": 4}, scenes=1)
+    # 30 missing need 1.5 · 30 / 11.4 = 3.9 → 4 sessions: four scenes of five, one validation world each.
+    aim = aimed_round(rounds, {("P.O.", "val"): 30}, "as-is", scenes=5, most=5, revisited=1.0,
+                      most_by_role={"val": 1, "test": 4})
+    assert aim == Aim(1, 0, {"P.O.": 30}, scenes=4)
+    # As many as there are scenes or more: every scene, as before.
+    aim = aimed_round(rounds, {("P.O.", "val"): 50}, "as-is", scenes=5, most=5, revisited=1.0,
+                      most_by_role={"val": 1, "test": 4})
+    assert aim == Aim(1, 0, {"P.O.": 50})
+    # Rounds that build new worlds are sized per scene, whatever the shortfall.
+    assert aimed_round(rounds, short, "as-is", scenes=5, most=5).scenes is None

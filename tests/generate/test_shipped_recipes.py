@@ -80,7 +80,7 @@ def test_a_round_of_test_sessions_drives_a_new_test_tour_through_round_0s_worlds
     scenes = [(str(p), load_recipe(p)) for p in recipe.scenes[:1]]
     plans0, units0, lights0 = _round_plans(recipe, scenes, 0, "as-is", tmp_path)
     roles = _round_roles(recipe, plans0, 0, None)
-    sessions = _sessions(recipe, scenes, roles, Aim(1, 2))
+    sessions = _sessions(recipe, scenes, roles, Aim(1, 2), 2)
     for _, scene in scenes:
         picked = [roles[environment(scene, 0, k, "as-is")[0]] for k in sessions[scene.name]]
         assert sorted(picked) == ["test", "test", "val"], scene.name
@@ -104,6 +104,22 @@ def test_a_round_of_test_sessions_drives_a_new_test_tour_through_round_0s_worlds
     assert [p.condition for p in again] == [(3 + k) % 3 for k in ks]
     with pytest.raises(ValueError, match="as they are"):
         _round_plans(recipe, scenes, 1, "lower", tmp_path, None, True, sessions)
+
+
+def test_a_round_of_sessions_aimed_at_fewer_scenes_drives_through_a_seeded_draw_of_them():
+    # The last few cases of a session round: the aim asks for two scenes, and the round's shuffle (seed,
+    # round) picks which; the others get no session. Another round draws again; the same round, the same.
+    recipe = replace(load_generator(ROOT / "generators" / "topobench-sim.yaml"), worlds=5)
+    scenes = [(str(p), load_recipe(p)) for p in recipe.scenes]
+    roles = {environment(scene, 0, k, "as-is")[0]: "val" if k == 2 else "test" for _, scene in scenes for k in range(5)}
+    every = _sessions(recipe, scenes, roles, Aim(1, 0), 2)
+    assert all(ks == [2] for ks in every.values())  # each scene's validation world
+    picked = {r: {name for name, ks in _sessions(recipe, scenes, roles, Aim(1, 0, scenes=2), r).items() if ks}
+              for r in range(2, 8)}
+    assert all(len(names) == 2 for names in picked.values())
+    assert len({frozenset(names) for names in picked.values()}) > 1  # not always the same two
+    assert picked[2] == {name for name, ks in _sessions(recipe, scenes, roles, Aim(1, 0, scenes=2), 2).items() if ks}
+    assert all(every[name] == ks for name, ks in _sessions(recipe, scenes, roles, Aim(1, 0, scenes=2), 2).items() if ks)
 
 
 def test_sessions_serve_the_p_o_cases_and_new_worlds_with_exact_twins_the_a_p_cases(tmp_path):

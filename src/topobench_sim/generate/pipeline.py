@@ -222,11 +222,14 @@ FAVOURS = {"lower": ("P.O.",), "raise": ("A+P", "A.O.")}  # the types a twin mod
 @dataclass(frozen=True)
 class Aim:
     """A round's size: validation and test worlds per scene (roles per environment), and the cases of each
-    type they are predicted to keep (None: no prediction, the recipe's full round with its share)."""
+    type they are predicted to keep (None: no prediction, the recipe's full round with its share). A round
+    of test sessions whose open quotas need less than one world per scene drives through `scenes` of
+    them only (None: every scene)."""
 
     val: int
     test: int
     predicted: dict[str, int] | None = None
+    scenes: int | None = None
 
     @property
     def worlds(self) -> int:
@@ -248,9 +251,10 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
     bound) unless the recipe narrows the types to bands (`banded`: a mode can push a measure out of
     them) — at most `most` worlds per scene together (the test role keeping one while it has an open
     quota) — or, for a round of test sessions through existing worlds, at most `most_by_role[role]` of
-    each role (the worlds of that role there are). None (the recipe's full round) when a quota is open
-    that no earlier round kept any of."""
-    need = {"val": 0, "test": 0}
+    each role (the worlds of that role there are), and in only as many scenes as the worlds it needs in all
+    when those are fewer than the scenes (`Aim.scenes`: the last few cases do not cost a session in every
+    scene). None (the recipe's full round) when a quota is open that no earlier round kept any of."""
+    need = {"val": 0, "test": 0}  # worlds in all
     yields: dict[tuple[str, str], float] = {}
     for (t, role), n in short.items():
         if n <= 0:
@@ -262,19 +266,22 @@ def aimed_round(rounds: list[dict], short: dict[tuple[str, str], int], mode: str
         scale = revisited / r["revisited"] if revisited and r.get("revisited") else 1.0
         yields[(t, role)] = scale * r["kept_by_role"][role][t] / r["worlds_by_role"][role]
         margin = 1.0 if r["twins"] != mode and t in FAVOURS.get(mode, ()) and not banded else AIM_MARGIN
-        need[role] = max(need[role], math.ceil(margin * n / (yields[(t, role)] * scenes)))
+        need[role] = max(need[role], math.ceil(margin * n / yields[(t, role)]))
     if not yields:
         return None
+    spread = None
     if most_by_role is not None:
-        val, test = min(need["val"], most_by_role["val"]), min(need["test"], most_by_role["test"])
+        val, test = (min(math.ceil(need[role] / scenes), most_by_role[role]) for role in ("val", "test"))
+        if max(need.values()) < scenes:  # a few cases left: sessions in as many scenes as they need, not all
+            spread = max(need.values())
     else:
-        val = min(need["val"], most - (1 if need["test"] else 0))
-        test = min(need["test"], most - val)
+        val = min(math.ceil(need["val"] / scenes), most - (1 if need["test"] else 0))
+        test = min(math.ceil(need["test"] / scenes), most - val)
     predicted: dict[str, int] = {}
     for (t, role), y in yields.items():
-        worlds = scenes * (val if role == "val" else test)
+        worlds = (spread or scenes) * (val if role == "val" else test)
         predicted[t] = predicted.get(t, 0) + min(short[(t, role)], int(y * worlds))
-    return Aim(val, test, predicted)
+    return Aim(val, test, predicted, spread)
 
 
 def _round_roles(recipe: GeneratorRecipe, plans: list[_Plan], r: int, aim: Aim | None) -> dict[str, str] | None:
@@ -293,17 +300,23 @@ def _first_roles(recipe: GeneratorRecipe, scene, roles: dict[str, str]) -> list[
     return [roles[environment(scene, 0, k, "as-is")[0]] for k in range(recipe.worlds)]
 
 
-def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim: Aim | None) -> dict[str, list[int]]:
-    """The worlds of round 0 (per scene, by index k) a round of test sessions drives through: `aim.val`
-    of each scene's validation worlds and `aim.test` of its test worlds, the first by k (every world
-    without an aim or with roles per block)."""
+def _sessions(recipe: GeneratorRecipe, scenes, roles: dict[str, str] | None, aim: Aim | None,
+              r: int) -> dict[str, list[int]]:
+    """The worlds of round 0 (per scene, by index k) round r's test sessions drive through: `aim.val` of
+    each scene's validation worlds and `aim.test` of its test worlds, the first by k (every world without an
+    aim or with roles per block) — in `aim.scenes` scenes only where the aim says so, drawn by a shuffle
+    seeded with the recipe's seed and the round (no scene is always the one left out)."""
+    taking = None
+    if aim is not None and aim.scenes is not None:
+        order = np.random.default_rng([recipe.seed, r]).permutation(len(scenes))
+        taking = {scenes[i][1].name for i in order[:aim.scenes]}
     out = {}
     for _, scene in scenes:
         ks = list(range(recipe.worlds))
         if roles is not None and aim is not None:
             role = _first_roles(recipe, scene, roles)
             ks = sorted([k for k in ks if role[k] == "val"][:aim.val] + [k for k in ks if role[k] == "test"][:aim.test])
-        out[scene.name] = ks
+        out[scene.name] = ks if taking is None or scene.name in taking else []
     return out
 
 
@@ -501,7 +514,7 @@ def _next_round(recipe: GeneratorRecipe, scenes, pool: Pool, want: dict[tuple[st
     aim = aimed_round(pool.rounds, {k: n - pool.count(*k) for k, n in want.items()}, mode, len(scenes),
                       recipe.worlds, 1.0 if revisits_only else None, banded, have if again else None
                       ) if env_roles and pool.rounds else None
-    sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim) if again else None
+    sessions = _sessions(recipe, scenes, pool.roles if env_roles else None, aim, r) if again else None
     plans, units, lightings = _round_plans(recipe, scenes, r, mode, out, aim.worlds if aim else None,
                                            revisits_only, sessions, pool.conditions)
     roles = ({p.env: pool.roles[p.env] for p in plans} if env_roles else None) if again \
