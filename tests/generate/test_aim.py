@@ -107,3 +107,9 @@ def test_the_last_few_cases_of_a_session_round_take_sessions_in_only_as_many_sce
     assert aim == Aim(1, 0, {"P.O.": 50})
     # Rounds that build new worlds are sized per scene, whatever the shortfall.
     assert aimed_round(rounds, short, "as-is", scenes=5, most=5).scenes is None
+    # Both roles short: one spread for both. Validation 1.5 · 20 / 11.4 = 2.6 → 3 sessions, test 1.5 · 5 /
+    # 10.4 = 0.7 → 1: three scenes, each with a validation and a test session (each role gets at least
+    # what it needs).
+    aim = aimed_round(rounds, {("P.O.", "val"): 20, ("P.O.", "test"): 5}, "as-is", scenes=5, most=5,
+                      revisited=1.0, most_by_role={"val": 1, "test": 4})
+    assert aim == Aim(1, 1, {"P.O.": 25}, scenes=3)

@@ -120,6 +120,9 @@ def test_a_round_of_sessions_aimed_at_fewer_scenes_drives_through_a_seeded_draw_
     assert len({frozenset(names) for names in picked.values()}) > 1  # not always the same two
     assert picked[2] == {name for name, ks in _sessions(recipe, scenes, roles, Aim(1, 0, scenes=2), 2).items() if ks}
     assert all(every[name] == ks for name, ks in _sessions(recipe, scenes, roles, Aim(1, 0, scenes=2), 2).items() if ks)
+    other = replace(recipe, seed=recipe.seed + 1)  # the draw follows the recipe's seed too
+    assert any({n for n, ks in _sessions(other, scenes, roles, Aim(1, 0, scenes=2), r).items() if ks} != picked[r]
+               for r in range(2, 8))
 
 
 def test_sessions_serve_the_p_o_cases_and_new_worlds_with_exact_twins_the_a_p_cases(tmp_path):

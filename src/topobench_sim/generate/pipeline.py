@@ -330,7 +330,8 @@ def _round_record(pool: Pool, r: int, rd: _Round, before: dict[tuple[str, str], 
     """What the generation report says of a round: its worlds (by role), conditions, windows, what it was
     predicted to keep and what it kept (by role), the frames it rendered, and the mean share of the mapped
     regions its test tours revisited. A round of test sessions through round 0's worlds renders only its
-    test tours and says so ("worlds_of": 0)."""
+    test tours and says so ("worlds_of": 0), and one aimed at fewer scenes than the recipe has says how many
+    ("scenes")."""
     plans, units, roles = rd.plans, rd.units, rd.roles
     by_role = {role: {t: pool.count(t, role) - before[(t, role)] for t in CASE_TYPES} for role in ROLES}
     worlds_by_role = {role: sum(roles[p.env] == role for p in plans) for role in ROLES} if roles \
@@ -340,7 +341,7 @@ def _round_record(pool: Pool, r: int, rd: _Round, before: dict[tuple[str, str], 
             "predicted": rd.aim.predicted if rd.aim else None, "frames": _frames(units[1::2] if rd.sessions else units),
             "revisited": round(float(np.mean([p.revisited for p in plans])), 4),
             "kept": {t: sum(by_role[role][t] for role in ROLES) for t in CASE_TYPES}, "kept_by_role": by_role,
-            **({"worlds_of": 0} if rd.sessions else {})}
+            **({"worlds_of": 0} if rd.sessions else {}), **({"scenes": rd.aim.scenes} if rd.aim and rd.aim.scenes else {})}
 
 
 def _frames(units: list[RenderUnit]) -> int:

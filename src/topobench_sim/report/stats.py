@@ -119,7 +119,8 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
              " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
              _band(*report["bands"][t])] for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]) + (" (round 0's, again)" if "worlds_of" in r else ""), str(r.get("frames", "")),
+    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]) + (" (round 0's, again" + (f"; in {r['scenes']} scene{'s' * (r['scenes'] > 1)}" if "scenes" in r else "")
+                                                      + ")" if "worlds_of" in r else ""), str(r.get("frames", "")),
                f"{r['revisited']:.2f}" if "revisited" in r else "", ", ".join(r["conditions"]),
                str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["predicted"].items()) if r.get("predicted") else "—",
