@@ -112,6 +112,15 @@ def fragile_summary(report: dict) -> str | None:
             + f" lie within {fr['tolerance']['score']:g} of a threshold (T2, α, τ_a or a band edge)")
 
 
+def _round_worlds(r: dict) -> str:
+    """A round's worlds as the rounds table shows them: a round of test sessions says whose worlds they
+    are, and how many scenes it drove through where it took fewer than all."""
+    if "worlds_of" not in r:
+        return str(r["worlds"])
+    scenes = f"; in {r['scenes']} scene" + ("s" if r["scenes"] > 1 else "") if "scenes" in r else ""
+    return f"{r['worlds']} (round 0's, again{scenes})"
+
+
 def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     """Achieved vs target counts per role, the rounds that were needed, every judged window by outcome,
     and the ratio distribution."""
@@ -119,8 +128,7 @@ def generation_markdown(name: str, report: dict, cases: Sequence[Case]) -> str:
     rows = [[t, str(report["target"][t]), str(report["achieved"][t]),
              " / ".join(str(by_role[r][t]) for r in ("val", "test")) if by_role else "",
              _band(*report["bands"][t])] for t in CASE_TYPES]
-    rounds = [[str(r["round"]), r["twins"], str(r["worlds"]) + (" (round 0's, again" + (f"; in {r['scenes']} scene{'s' * (r['scenes'] > 1)}" if "scenes" in r else "")
-                                                      + ")" if "worlds_of" in r else ""), str(r.get("frames", "")),
+    rounds = [[str(r["round"]), r["twins"], _round_worlds(r), str(r.get("frames", "")),
                f"{r['revisited']:.2f}" if "revisited" in r else "", ", ".join(r["conditions"]),
                str(r["candidates"]), str(r["in_band"]),
                ", ".join(f"{t} {k}" for t, k in r["predicted"].items()) if r.get("predicted") else "—",
