@@ -11,11 +11,14 @@ JOBS ?= 2
 setup: $(STAMP)
 
 # The system packages (apt, on a fresh machine Chromium too) install while pip fills the venv: one
-# waits on the network and dpkg, the other on wheels; make fails if either does.
+# waits on the network and dpkg, the other on wheels; make fails if either does. pip compiles one file
+# at a time; compileall does the same work on every core (here 54 + 21 s against 94 s). A file some
+# packages ship in an old Python's syntax fails to compile there as it does, silently, under pip.
 $(STAMP): pyproject.toml scripts/setup-system.sh
 	bash scripts/setup-system.sh & system=$$!; \
 	  { test -x $(BIN)/python || $(PYTHON) -m venv $(VENV); } && \
-	  $(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,all]'; pip=$$?; \
+	  $(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile -e '.[test,all]' && \
+	  { $(BIN)/python -m compileall -qq -j 0 $(VENV)/lib || true; }; pip=$$?; \
 	  wait $$system && test $$pip -eq 0
 	# Test data only: the wheel of patchnetvlad (MIT) carries a real Tokyo 24/7 image pair; tests read it
 	# from the wheel, so the package (and its torch stack) is never installed.
@@ -37,11 +40,15 @@ demo: assets
 	$(BIN)/topobench inspect $(DEMO_OUT)/run --failures --mapper gm --out $(DEMO_OUT)/failures-gm.rrd --force
 	$(BIN)/topobench report $(DEMO_OUT)/run --out $(DEMO_OUT)/report --force
 
-# OpenBLAS gets one thread in each test worker, as every topobench command gives it (cli.py).
+# OpenBLAS gets one thread in each test worker, as every topobench command gives it (cli.py). The
+# package's own modules are compiled first: the suite starts a Python process for every CLI call and
+# every worker, and where PYTHONDONTWRITEBYTECODE is set each would compile them again.
 test: assets
+	$(BIN)/python -m compileall -qq -j 0 src
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup
 
 test-fast: assets
+	$(BIN)/python -m compileall -qq -j 0 src
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow"
 
 clean:

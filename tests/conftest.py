@@ -80,6 +80,16 @@ def write_tiny_recipe(folder: Path) -> Path:
     return recipe
 
 
+def cut_to_one_round(recipe: Path) -> Path:
+    """A copy of the `tiny` recipe cut to one round at 1 m spacing: three traversals (a training tour, a
+    mapping and a test tour) and three cases, one of each type (seed 6: the shipped seed's one round finds
+    none at this spacing); the smallest real generation."""
+    text = recipe.read_text()
+    assert "max_rounds: 4" in text and "seed: 3" in text, f"{recipe}: not the tiny recipe this cut was made for"
+    recipe.write_text(text.replace("max_rounds: 4", "max_rounds: 1").replace("seed: 3", "seed: 6") + "spacing: 1.0\n")
+    return recipe
+
+
 @contextlib.contextmanager
 def shared_folder(tmp_path_factory, name: str):
     """A folder every test worker of this session shares (pytest-xdist), held under a lock while the

@@ -15,28 +15,18 @@ import pytest
 
 from topobench_sim.io.manifest import manifest
 
-from tests.conftest import EXAMPLE_SPLIT, topobench, write_tiny_recipe
+from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round, topobench, write_tiny_recipe
 from tests.ray_cluster import LocalCluster, Node, drive, title
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("ray", reason="the ray extra: pip install 'topobench-sim[ray]'")
 
 
-def one_round_recipe(folder: Path) -> Path:
-    """The tiny recipe cut to one round at 1 m spacing: three traversals (a training tour, a mapping
-    and a test tour), three cases (seed 6: the shipped seed's one round finds none at this spacing);
-    the smallest real generation."""
-    recipe = write_tiny_recipe(folder)
-    text = recipe.read_text().replace("max_rounds: 4", "max_rounds: 1").replace("seed: 3", "seed: 6")
-    recipe.write_text(text + "spacing: 1.0\n")
-    return recipe
-
-
 @pytest.fixture(scope="module")
 def local_split(tmp_path_factory) -> tuple[Path, Path]:
     """(recipe, split): the one-round recipe generated in one process (`--jobs 1`), the reference bytes."""
     tmp = tmp_path_factory.mktemp("ray-nodes")
-    recipe = one_round_recipe(tmp / "recipe")
+    recipe = cut_to_one_round(write_tiny_recipe(tmp / "recipe"))
     r = topobench("generate", recipe, "--out", tmp / "local", "--jobs", "1", "--quiet")
     assert r.returncode == 0, r.stderr
     return recipe, tmp / "local"

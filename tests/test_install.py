@@ -1,8 +1,8 @@
 """The package as a user installs it: the wheel, installed into a fresh virtual environment with the
 core dependencies only, scores and evaluates the example split from a folder outside the checkout
 (recipes found by name, data shipped inside); a command that needs an extra says which. With every
-extra then present (the installed ones of this environment), the same install generates the shipped
-tiny recipe by name."""
+extra then present (the installed ones of this environment), the same install copies the shipped tiny
+recipe out of itself by name and generates it (cut to one round: the smallest real generation)."""
 
 import os
 import subprocess
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import EXAMPLE_SPLIT
+from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round
 from topobench_sim.cache import cache_dir
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,11 +33,15 @@ def wheel(tmp_path_factory) -> Path:
 
 @pytest.mark.slow
 def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_the_extras_generates(wheel, tmp_path):
+    # A venv without a pip of its own, filled by this environment's pip (`--python`): the same install,
+    # without ensurepip's copy. Nothing is compiled at install; the first import of each module writes its
+    # .pyc (PYTHONDONTWRITEBYTECODE dropped below), as a user's machine does.
     venv = tmp_path / "core"
-    assert sh(sys.executable, "-m", "venv", venv).returncode == 0
-    r = sh(venv / "bin" / "pip", "install", "-q", "--no-compile", "--disable-pip-version-check", wheel)
+    assert sh(sys.executable, "-m", "venv", "--without-pip", venv).returncode == 0
+    pip = (sys.executable, "-m", "pip", "--python", venv / "bin" / "python", "--disable-pip-version-check")
+    r = sh(*pip, "install", "-q", "--no-compile", wheel)
     assert r.returncode == 0, r.stderr
-    installed = sh(venv / "bin" / "pip", "list", "--format=freeze").stdout.lower()
+    installed = sh(*pip, "list", "--format=freeze").stdout.lower()
     for extra_only in ("pyrender", "trimesh", "rerun-sdk", "rosbags", "ray"):
         assert f"{extra_only}==" not in installed, extra_only
     work = tmp_path / "elsewhere"
@@ -48,7 +52,8 @@ def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_
     models = cache_dir() / "models"
     models.mkdir(parents=True, exist_ok=True)
     (tmp_path / "cache" / "models").symlink_to(models, target_is_directory=True)
-    env = {**os.environ, "TOPOBENCH_CACHE": str(tmp_path / "cache")}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["TOPOBENCH_CACHE"] = str(tmp_path / "cache")
     bin_ = venv / "bin" / "topobench"
     r = sh(bin_, "score", EXAMPLE_SPLIT / "predictions.csv", "--split", EXAMPLE_SPLIT, cwd=work, env=env)
     assert r.returncode == 0 and "BLA" in r.stdout, r.stderr
@@ -74,6 +79,8 @@ def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_
                   "from importlib.metadata import requires; print('\\n'.join(requires('topobench-sim')))").stdout
     for extra in ("sim", "viz", "ros", "ray", "models", "all"):
         assert f'extra == "{extra}"' in requires, extra
-    r = sh(bin_, "generate", "tiny", "--out", "split", "--quiet", cwd=work, env=env)
+    r = sh(bin_, "recipes", "copy", "tiny", "recipes", cwd=work, env=env)
+    assert r.returncode == 0 and (work / "recipes" / "scenes" / "tiny-corridor.yaml").is_file(), r.stderr
+    r = sh(bin_, "generate", cut_to_one_round(work / "recipes" / "tiny.yaml"), "--out", "split", "--quiet", cwd=work, env=env)
     assert r.returncode == 0, r.stderr
     assert (work / "split" / "split.json").is_file() and "A.O." in r.stdout
