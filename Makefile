@@ -44,11 +44,11 @@ demo: assets
 # package's own modules are compiled first: the suite starts a Python process for every CLI call and
 # every worker, and where PYTHONDONTWRITEBYTECODE is set each would compile them again.
 test: assets
-	$(BIN)/python -m compileall -qq -j 0 src
+	$(BIN)/python -m compileall -q -j 0 src
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup
 
 test-fast: assets
-	$(BIN)/python -m compileall -qq -j 0 src
+	$(BIN)/python -m compileall -q -j 0 src
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow"
 
 clean:
