@@ -12,13 +12,13 @@ setup: $(STAMP)
 
 # The system packages (apt, on a fresh machine Chromium too) install while pip fills the venv: one
 # waits on the network and dpkg, the other on wheels; make fails if either does. pip compiles one file
-# at a time; compileall does the same work on every core (here 54 + 21 s against 94 s). A file some
-# packages ship in an old Python's syntax fails to compile there as it does, silently, under pip.
+# at a time; compileall does the same work on every core (here 54 + 21 s against 94 s). PyOpenGL ships
+# one module no Python 3.7+ can compile or import (`async` is a keyword): skipped, as pip skips it.
 $(STAMP): pyproject.toml scripts/setup-system.sh
 	bash scripts/setup-system.sh & system=$$!; \
 	  { test -x $(BIN)/python || $(PYTHON) -m venv $(VENV); } && \
 	  $(BIN)/python -m pip install --quiet --disable-pip-version-check --no-compile -e '.[test,all]' && \
-	  { $(BIN)/python -m compileall -qq -j 0 $(VENV)/lib || true; }; pip=$$?; \
+	  $(BIN)/python -m compileall -qq -j 0 -x 'OpenGL/GL/SGIX/async\.py' $(VENV)/lib; pip=$$?; \
 	  wait $$system && test $$pip -eq 0
 	# Test data only: the wheel of patchnetvlad (MIT) carries a real Tokyo 24/7 image pair; tests read it
 	# from the wheel, so the package (and its torch stack) is never installed.

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import re
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -81,13 +82,23 @@ def write_tiny_recipe(folder: Path) -> Path:
 
 
 def cut_to_one_round(recipe: Path) -> Path:
-    """A copy of the `tiny` recipe cut to one round at 1 m spacing: three traversals (a training tour, a
-    mapping and a test tour) and three cases, one of each type (seed 6: the shipped seed's one round finds
-    none at this spacing); the smallest real generation."""
+    """Cut a copy of the `tiny` recipe, in place, to one round at 1 m spacing: three traversals (a training
+    tour, a mapping and a test tour) and three cases, one of each type (seed 6: the shipped seed's one
+    round finds none at this spacing); the smallest real generation. Tests that rely on the three cases
+    check them (`one_of_each_type`)."""
     text = recipe.read_text()
-    assert "max_rounds: 4" in text and "seed: 3" in text, f"{recipe}: not the tiny recipe this cut was made for"
-    recipe.write_text(text.replace("max_rounds: 4", "max_rounds: 1").replace("seed: 3", "seed: 6") + "spacing: 1.0\n")
+    for line in ("max_rounds: 4", "seed: 3"):
+        assert re.search(f"^{line}$", text, re.M), f"{recipe}: no line '{line}': not the tiny recipe this cut was made for"
+    text = re.sub("^max_rounds: 4$", "max_rounds: 1", text, flags=re.M)
+    recipe.write_text(re.sub("^seed: 3$", "seed: 6", text, flags=re.M) + "spacing: 1.0\n")
     return recipe
+
+
+def one_of_each_type(split: Path) -> bool:
+    """Whether a split holds exactly one case of each type (what `cut_to_one_round` generates)."""
+    from topobench_sim import load_split
+
+    return sorted(c.type for c in load_split(split).cases) == ["A+P", "A.O.", "P.O."]
 
 
 @contextlib.contextmanager

@@ -97,8 +97,9 @@ class Node:
 
     def running(self, task: str) -> list[int]:
         """The node's Ray workers executing a task named `task` now. Cheap enough to ask ten times a
-        second: the node's processes are looked up again once a second (a task runs for seconds)."""
-        if time.monotonic() - self._listed_at > 1.0:
+        second: the node's processes are looked up again every 0.2 s (a scan of /proc, 2–3 ms here). A
+        render unit of the one-round recipe lasts about a second, so a slower look can miss a whole one."""
+        if time.monotonic() - self._listed_at > 0.2:
             self._pids, self._listed_at = self.processes(), time.monotonic()
         return [p for p in self._pids if title(p) == f"ray::{task}"]
 

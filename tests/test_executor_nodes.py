@@ -15,7 +15,7 @@ import pytest
 
 from topobench_sim.io.manifest import manifest
 
-from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round, topobench, write_tiny_recipe
+from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round, one_of_each_type, topobench, write_tiny_recipe
 from tests.ray_cluster import LocalCluster, Node, drive, title
 
 pytestmark = pytest.mark.slow
@@ -28,7 +28,7 @@ def local_split(tmp_path_factory) -> tuple[Path, Path]:
     tmp = tmp_path_factory.mktemp("ray-nodes")
     recipe = cut_to_one_round(write_tiny_recipe(tmp / "recipe"))
     r = topobench("generate", recipe, "--out", tmp / "local", "--jobs", "1", "--quiet")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 0 and one_of_each_type(tmp / "local"), r.stderr
     return recipe, tmp / "local"
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round
+from tests.conftest import EXAMPLE_SPLIT, cut_to_one_round, one_of_each_type
 from topobench_sim.cache import cache_dir
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,8 +79,14 @@ def test_a_core_install_scores_and_evaluates_from_outside_the_checkout_and_with_
                   "from importlib.metadata import requires; print('\\n'.join(requires('topobench-sim')))").stdout
     for extra in ("sim", "viz", "ros", "ray", "models", "all"):
         assert f'extra == "{extra}"' in requires, extra
+    # The shipped recipe by name, its scene found inside the install (as `generate tiny` loads it); then
+    # a copy of it out of the wheel, generated cut to one round.
+    r = sh(venv / "bin" / "python", "-c", "from topobench_sim.generate.recipe import load_generator; "
+           "print(load_generator('tiny').scenes[0])", cwd=work, env=env)
+    scene = Path(r.stdout.strip())
+    assert r.returncode == 0 and scene.name == "tiny-corridor.yaml" and scene.is_relative_to(site), r.stderr
     r = sh(bin_, "recipes", "copy", "tiny", "recipes", cwd=work, env=env)
     assert r.returncode == 0 and (work / "recipes" / "scenes" / "tiny-corridor.yaml").is_file(), r.stderr
     r = sh(bin_, "generate", cut_to_one_round(work / "recipes" / "tiny.yaml"), "--out", "split", "--quiet", cwd=work, env=env)
     assert r.returncode == 0, r.stderr
-    assert (work / "split" / "split.json").is_file() and "A.O." in r.stdout
+    assert one_of_each_type(work / "split")
