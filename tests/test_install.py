@@ -1,8 +1,9 @@
 """The package as a user installs it: the wheel, installed into a fresh virtual environment with the
 core dependencies only, scores and evaluates the example split from a folder outside the checkout
 (recipes found by name, data shipped inside); a command that needs an extra says which. With every
-extra then present (the installed ones of this environment), the same install copies the shipped tiny
-recipe out of itself by name and generates it (cut to one round: the smallest real generation)."""
+extra then present (the installed ones of this environment), the same install loads the shipped tiny
+recipe by name (its scene from inside the install), copies it out of itself and generates the copy, cut
+to one round (the smallest real generation)."""
 
 import os
 import subprocess
