@@ -1,10 +1,13 @@
 """Calibration to a reference split (`generate --match`): quantile bands of the reference's measured
 ambiguity per type, counts in its proportions scaled to the recipe's total — hand-worked."""
 
+from dataclasses import replace
+
 import numpy as np
+import pytest
 
 from topobench_sim.ambiguity.calibration import (Stratum, band_fill, largest_remainder, match_strata, quantile_bands,
-                                                 stratum_of, unfilled_bands)
+                                                 recognition_profile, stratum_of, unfilled_bands)
 from topobench_sim.records import Case, SeqRef
 
 
@@ -54,3 +57,15 @@ def test_match_strata_scale_the_reference_profile_to_the_recipe():
     lines = unfilled_bands(fill)
     assert lines == ["P.O. band [0.050, 0.275): 1 of 2 cases (no more candidate window measured in it)",
                      "P.O. band [0.275, 0.500]: 0 of 2 cases (no more candidate window measured in it)"]
+
+
+def test_recognition_profile_gives_each_revisit_types_s_plus_quartiles():
+    # Five P.O. cases with S⁺ 0.3, 0.4, 0.5, 0.6, 0.7: quartiles by linear interpolation 0.4, 0.5, 0.6.
+    po = [replace(_case("P.O.", 0.5, i), s_plus=0.3 + 0.1 * i) for i in range(5)]
+    ap = [replace(_case("A+P", 1.2, 9), s_plus=0.35)]
+    ao = [_case("A.O.", 0.6, 10)]                  # novel: no true place, no S⁺
+    profile = recognition_profile(po + ap + ao)
+    assert list(profile) == ["A+P", "P.O."]      # CASE_TYPES order, A.O. absent
+    assert profile["P.O."] == pytest.approx([0.3, 0.4, 0.5, 0.6, 0.7])
+    assert profile["A+P"] == [0.35] * 5
+    assert recognition_profile(ao) == {}

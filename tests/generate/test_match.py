@@ -57,8 +57,16 @@ def test_match_fills_every_quantile_band_of_a_reference_and_reports_the_one_it_c
     split = read_split(tmp_path / "matched")
     assert all(c.ratio is None or c.ratio < top["low"] for c in split.cases)
     assert split.recipe["matched_to"]["split"] == tiny.params.name and len(split.recipe["strata"]) == len(match["strata"])
+    # How recognisable the revisits are, reference and matched split side by side (S⁺ quartiles, recomputed).
+    for key, cases in (("s_plus", reference.cases), ("s_plus_achieved", split.cases)):
+        for t in ("A+P", "P.O."):
+            v = [c.s_plus for c in cases if c.type == t]
+            assert (t in match[key]) == bool(v)
+            if v:
+                assert match[key][t] == pytest.approx(np.percentile(v, [0, 25, 50, 75, 100]).tolist(), abs=1e-9)
     report = (tmp_path / "matched" / "generation" / "report.md").read_text()
     assert "## Calibrated to tiny" in report and match["unfilled"][0] in report
+    assert "How recognisable the revisits' true places are" in report
     assert (tmp_path / "matched" / "generation" / "match.png").is_file()
     assert check_split(tmp_path / "matched") == []
 

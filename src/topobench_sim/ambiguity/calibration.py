@@ -97,6 +97,19 @@ def match_strata(reference: Sequence[Case], counts: Mapping[str, int], bands: in
     return tuple(out)
 
 
+def recognition_profile(cases: Sequence[Case]) -> dict[str, list[float]]:
+    """Per revisit type present, how recognisable its true places are: the minimum, quartiles and
+    maximum of the cases' S⁺. `--match` reproduces r, not S⁺, so the generation report sets a matched
+    split's profile beside its reference's: revisits recognised far more easily than the reference's
+    choose thresholds that refuse the reference's own (docs/results.md, "Synthetic against real")."""
+    out = {}
+    for t in CASE_TYPES:
+        v = [c.s_plus for c in cases if c.type == t and t not in NOVEL_TYPES and c.s_plus is not None]
+        if v:
+            out[t] = [at_precision(float(q)) for q in np.quantile(np.asarray(v, dtype=float), [0, 0.25, 0.5, 0.75, 1])]
+    return out
+
+
 def stratum_of(strata: Sequence[Stratum], ctype: str, value: float | None) -> int | None:
     """Index of the stratum of this type that holds the value, or None."""
     return next((i for i, s in enumerate(strata) if s.type == ctype and s.holds(value)), None)

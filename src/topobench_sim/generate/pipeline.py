@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, band_fill, stratum_of, unfilled_bands
+from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, band_fill, recognition_profile, stratum_of, unfilled_bands
 from topobench_sim.ambiguity.drift import TOLERANCE, fragile_thresholds
 from topobench_sim.ambiguity.mining import Candidate, Track, WindowPlan, measure_windows
 from topobench_sim.ambiguity.roles import environment_roles, role_counts, uses_environment_roles
@@ -660,7 +660,8 @@ def _write(recipe: GeneratorRecipe, out: Path, pool: Pool, model_id: str) -> dic
                  "built_with": numeric_stack()})
     if recipe.strata:
         fill = band_fill(recipe.strata, cases)
-        report.details["match"] = {**recipe.matched_to, "strata": fill, "unfilled": unfilled_bands(fill)}
+        report.details["match"] = {**recipe.matched_to, "strata": fill, "unfilled": unfilled_bands(fill),
+                                   "s_plus_achieved": recognition_profile(cases)}
     gen = out / "generation"
     write_generation_report(out, report)
     from topobench_sim.report.stats import generation_markdown, ratio_histograms

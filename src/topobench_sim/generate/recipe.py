@@ -8,7 +8,8 @@ import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
-from topobench_sim.ambiguity.calibration import DEFAULT_BANDS, Stratum, defining_value, match_strata, stratum_of
+from topobench_sim.ambiguity.calibration import (DEFAULT_BANDS, Stratum, defining_value, match_strata, recognition_profile,
+                                                 stratum_of)
 from topobench_sim.errors import InputError
 from topobench_sim.io.fields import Fields, load_yaml
 from topobench_sim.io.split import measure_params
@@ -263,5 +264,6 @@ def matched_recipe(recipe: GeneratorRecipe, reference: Path, bands: int = DEFAUL
             for t in CASE_TYPES if any(s.type == t for s in strata)}
     digest = hashlib.sha256((Path(reference) / "cases.jsonl").read_bytes()).hexdigest()
     source = {"split": ref.params.name, "model": ref.params.model, "cases_sha256": digest, "bands": bands,
-              "cases": {t: sum(c.type == t and defining_value(c) is not None for c in ref.cases) for t in CASE_TYPES}}
+              "cases": {t: sum(c.type == t and defining_value(c) is not None for c in ref.cases) for t in CASE_TYPES},
+              "s_plus": recognition_profile(ref.cases)}
     return replace(recipe, cases=counts, bands={**recipe.bands, **hull}, strata=strata, matched_to=source)

@@ -167,7 +167,22 @@ def match_markdown(match: dict) -> str:
             f"r (revisits) or S⁻ (A.O.), counts in its proportions (reference cases: "
             + ", ".join(f"{t} {n}" for t, n in match["cases"].items()) + "); a type it lacks keeps the recipe's "
             "count and band.\n\n" + _md(["type", "band", "requested", "achieved"], rows) + "\n\n" + unfilled
-            + "\n![requested against achieved](match.png)\n")
+            + "\n![requested against achieved](match.png)\n" + _recognition_markdown(match))
+
+
+def _recognition_markdown(match: dict) -> str:
+    """The revisits' S⁺ (min, quartiles, max) in the reference and in the matched split, side by side."""
+    ref, ours = match.get("s_plus", {}), match.get("s_plus_achieved", {})
+    if not ref:
+        return ""
+
+    def five(q: list[float] | None) -> str:
+        return " / ".join(f"{v:.2f}" for v in q) if q else "—"
+
+    rows = [[t, five(ref.get(t)), five(ours.get(t))] for t in CASE_TYPES if t in ref or t in ours]
+    return ("\nHow recognisable the revisits' true places are (S⁺: min / q1 / median / q3 / max). The bands match "
+            "r, not S⁺: where this split's are far higher than the reference's, thresholds chosen on it refuse the "
+            "reference's revisits.\n\n" + _md(["type", "reference", "this split"], rows) + "\n")
 
 
 def match_histograms(strata: Sequence[dict], path: Path, formats=("png",)) -> list[Path]:

@@ -1,0 +1,134 @@
+"""How firmly a run fixes the order of its mappers (issue 27's Kendall τ-b targets): the six mappers'
+BLA at each operating point, ordered against the paper's Table II, and the same τ-b over bootstrap
+redraws of the cases — validation and test alike, so each redraw chooses its operating points again.
+
+Two redraws, each within role (validation, test): of cases (each case independent), and of
+environments (a building and its test tour, the unit roles are drawn by, so the cases of one building
+stay together, as they share its look-alikes) within each scene, so every scene keeps its share; a
+scene with one building in a role (the validation building of each scene) is redrawn case by case. Prints τ-b as measured, its 2.5 / 50 / 97.5 % points over the redraws and
+the share of redraws at or above the target.
+
+    python scripts/order-bootstrap.py RUN [--draws 2000] [--seed 0]
+"""
+
+import argparse
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+from topobench_sim.io.split import read_split
+from topobench_sim.records import CASE_TYPES, ROLES
+from topobench_sim.scoring.operating_points import choose_ao_index, choose_bla_max_index
+from topobench_sim.scoring.outcomes import outcomes_from_predictions
+from topobench_sim.scoring.rates import bla
+from topobench_sim.scoring.transfer import kendall_tau_b
+
+# The paper's Table II (../shared/reference/baselines.md): BLA at L_A.O.@90 and at BLA_max.
+PAPER = {"ao@0.90": {"gm": 0.178, "sm-med": 0.220, "sm-all": 0.164, "pbu": 0.178, "fabmap": 0.058, "ratslam": 0.057},
+         "bla_max": {"gm": 0.256, "sm-med": 0.255, "sm-all": 0.200, "pbu": 0.295, "fabmap": 0.067, "ratslam": 0.057}}
+TARGET = {"ao@0.90": 0.6, "bla_max": 0.8}
+
+
+def load(run: Path):
+    """Per mapper its success matrix (cases × thresholds) in one case order, with the cases' types,
+    roles and environments."""
+    params = json.loads((run / "results.json").read_text())["params"]
+    cases = {}
+    for p in params["splits"]:
+        split = read_split(Path(p))
+        for c in split.cases:
+            if c.id in cases:
+                raise SystemExit(f"{p}: case {c.id} is in another of the run's splits too")
+            cases[c.id] = (c, split.params.d)
+    success, ids = {}, None
+    for mapper in PAPER["bla_max"]:
+        z = np.load(run / "predictions" / f"{mapper}.npz")
+        order = [str(i) for i in z["case_ids"]]
+        if ids is None:
+            ids = order
+        if order != ids:
+            raise SystemExit(f"{run}: {mapper}'s predictions list the cases in another order")
+        chosen = [cases[i][0] for i in ids]
+        d = np.array([cases[i][1] for i in ids])
+        out = outcomes_from_predictions(chosen, z["taus"], z["pred"], d)
+        success[mapper] = out.success
+    return success, out.types, out.roles, np.array([cases[i][0].env for i in ids])
+
+
+def bla_at_points(success: np.ndarray, types: np.ndarray, is_val: np.ndarray, weight: np.ndarray) -> dict:
+    """Test BLA at the operating points chosen on the (weighted) validation cases."""
+    def counts(mask):
+        w = weight * mask
+        k = np.stack([(success * (w * (types == t))[:, None]).sum(0) for t in range(len(CASE_TYPES))], axis=-1)
+        n = np.array([(w * (types == t)).sum() for t in range(len(CASE_TYPES))])
+        return k, n
+    kv, nv = counts(is_val)
+    kt, nt = counts(~is_val)
+    out = {}
+    i_ao = CASE_TYPES.index("A.O.")
+    l_ao = np.where(nv[i_ao] > 0, kv[:, i_ao] / max(nv[i_ao], 1), np.nan)
+    idx, _, _ = choose_ao_index(l_ao, 0.90)
+    out["ao@0.90"] = float(bla(kt[idx], nt)) if idx is not None else np.nan
+    idx, _ = choose_bla_max_index(bla(kv, nv))
+    out["bla_max"] = float(bla(kt[idx], nt)) if idx is not None else np.nan
+    return out
+
+
+def taus_b(success: dict, types, is_val, weight) -> dict:
+    """τ-b against the paper at each point for one weighting of the cases."""
+    figures = {m: bla_at_points(s, types, is_val, weight) for m, s in success.items()}
+    mappers = list(PAPER["bla_max"])
+    return {p: kendall_tau_b([figures[m][p] for m in mappers], [PAPER[p][m] for m in mappers]) for p in PAPER}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", type=Path)
+    ap.add_argument("--draws", type=int, default=2000)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    success, types, roles, env = load(args.run)
+    is_val = roles == ROLES.index("val")
+    measured = taus_b(success, types, is_val, np.ones(len(types)))
+    print(f"{args.run}: {len(types)} cases, {len(set(env))} environments")
+    print("τ-b as measured: " + ", ".join(f"{p} {measured[p]:+.3f}" for p in PAPER))
+    rng = np.random.default_rng(args.seed)
+    envs = sorted(set(env))
+    env_index = np.array([envs.index(e) for e in env])
+    scene = np.array([re.sub(r"-w\d+$", "", e) for e in env])   # a scene's worlds: NAME, NAME-w1, NAME-w2, …
+    groups = [(roles == r) & (scene == sc) for r in range(len(ROLES)) for sc in sorted(set(scene))]
+    groups = [g for g in groups if g.any()]
+    for unit in ("cases", "environments"):
+        draws = {p: [] for p in PAPER}
+        for _ in range(args.draws):
+            if unit == "cases":
+                weight = np.zeros(len(types))
+                for mask in (is_val, ~is_val):   # each role keeps its size
+                    members = np.flatnonzero(mask)
+                    np.add.at(weight, rng.choice(members, len(members)), 1.0)
+            else:   # environments within each role and scene; a scene's only one, case by case
+                weight = np.zeros(len(types))
+                for group in groups:
+                    pool = sorted(set(env_index[group]))
+                    if len(pool) == 1:
+                        members = np.flatnonzero(group)
+                        np.add.at(weight, rng.choice(members, len(members)), 1.0)
+                    else:
+                        for e in rng.choice(pool, len(pool)):
+                            weight += (env_index == e) & group
+            for p, t in taus_b(success, types, is_val, weight).items():
+                draws[p].append(np.nan if t is None else t)
+        for p in PAPER:
+            v = np.array(draws[p])
+            if not np.isfinite(v).all():
+                print(f"  ({np.sum(~np.isfinite(v))} of {len(v)} redraws leave {p} undefined: a type without validation cases)")
+            v = v[np.isfinite(v)]
+            lo, mid, hi = np.percentile(v, [2.5, 50, 97.5])
+            print(f"  redrawn {unit:12s} {p:8s}: τ-b median {mid:+.3f}, 95 % [{lo:+.3f}, {hi:+.3f}], "
+                  f"≥ {TARGET[p]} in {np.mean(v >= TARGET[p] - 1e-9):.1%} of {len(v)} draws")
+
+
+if __name__ == "__main__":
+    main()
