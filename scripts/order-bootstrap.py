@@ -29,6 +29,7 @@ from topobench_sim.scoring.transfer import kendall_tau_b
 PAPER = {"ao@0.90": {"gm": 0.178, "sm-med": 0.220, "sm-all": 0.164, "pbu": 0.178, "fabmap": 0.058, "ratslam": 0.057},
          "bla_max": {"gm": 0.256, "sm-med": 0.255, "sm-all": 0.200, "pbu": 0.295, "fabmap": 0.067, "ratslam": 0.057}}
 TARGET = {"ao@0.90": 0.6, "bla_max": 0.8}
+LEARNED = ("gm", "sm-med", "sm-all", "pbu")
 
 
 def load(run: Path):
@@ -73,14 +74,17 @@ def bla_at_points(success: np.ndarray, types: np.ndarray, is_val: np.ndarray, we
     out["ao@0.90"] = float(bla(kt[idx], nt)) if idx is not None else np.nan
     idx, _ = choose_bla_max_index(bla(kv, nv))
     out["bla_max"] = float(bla(kt[idx], nt)) if idx is not None else np.nan
+    i_ap = CASE_TYPES.index("A+P")
+    out["A+P at bla_max"] = float(kt[idx, i_ap] / nt[i_ap]) if idx is not None and nt[i_ap] > 0 else np.nan
     return out
 
 
-def taus_b(success: dict, types, is_val, weight) -> dict:
-    """τ-b against the paper at each point for one weighting of the cases."""
+def taus_b(success: dict, types, is_val, weight) -> tuple[dict, dict]:
+    """τ-b against the paper at each point for one weighting of the cases, and each mapper's figures."""
     figures = {m: bla_at_points(s, types, is_val, weight) for m, s in success.items()}
     mappers = list(PAPER["bla_max"])
-    return {p: kendall_tau_b([figures[m][p] for m in mappers], [PAPER[p][m] for m in mappers]) for p in PAPER}
+    taus = {p: kendall_tau_b([figures[m][p] for m in mappers], [PAPER[p][m] for m in mappers]) for p in PAPER}
+    return taus, figures
 
 
 def main() -> None:
@@ -91,7 +95,7 @@ def main() -> None:
     args = ap.parse_args()
     success, types, roles, env = load(args.run)
     is_val = roles == ROLES.index("val")
-    measured = taus_b(success, types, is_val, np.ones(len(types)))
+    measured, _ = taus_b(success, types, is_val, np.ones(len(types)))
     print(f"{args.run}: {len(types)} cases, {len(set(env))} environments")
     print("τ-b as measured: " + ", ".join(f"{p} {measured[p]:+.3f}" for p in PAPER))
     rng = np.random.default_rng(args.seed)
@@ -102,6 +106,7 @@ def main() -> None:
     groups = [g for g in groups if g.any()]
     for unit in ("cases", "environments"):
         draws = {p: [] for p in PAPER}
+        learned = {m: [] for m in LEARNED}
         for _ in range(args.draws):
             if unit == "cases":
                 weight = np.zeros(len(types))
@@ -118,8 +123,11 @@ def main() -> None:
                     else:
                         for e in rng.choice(pool, len(pool)):
                             weight += (env_index == e) & group
-            for p, t in taus_b(success, types, is_val, weight).items():
+            taus, figures = taus_b(success, types, is_val, weight)
+            for p, t in taus.items():
                 draws[p].append(np.nan if t is None else t)
+            for m in LEARNED:
+                learned[m].append((figures[m]["A+P at bla_max"], figures[m]["bla_max"]))
         for p in PAPER:
             v = np.array(draws[p])
             if not np.isfinite(v).all():
@@ -128,6 +136,12 @@ def main() -> None:
             lo, mid, hi = np.percentile(v, [2.5, 50, 97.5])
             print(f"  redrawn {unit:12s} {p:8s}: τ-b median {mid:+.3f}, 95 % [{lo:+.3f}, {hi:+.3f}], "
                   f"≥ {TARGET[p]} in {np.mean(v >= TARGET[p] - 1e-9):.1%} of {len(v)} draws")
+        for m in LEARNED:   # the issue's per-mapper targets: A+P ≤ 0.25 and BLA in [0.18, 0.38] at BLA_max
+            v = np.array(learned[m])
+            v = v[np.isfinite(v).all(axis=1)]
+            ap, in_band = v[:, 0] <= 0.25 + 1e-9, (v[:, 1] >= 0.18 - 1e-9) & (v[:, 1] <= 0.38 + 1e-9)
+            print(f"  redrawn {unit:12s} {m:8s}: A+P ≤ 0.25 in {ap.mean():.1%}, BLA_max in [0.18, 0.38] in "
+                  f"{in_band.mean():.1%}, both in {(ap & in_band).mean():.1%} of {len(v)} draws")
 
 
 if __name__ == "__main__":
