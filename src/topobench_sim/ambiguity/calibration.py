@@ -103,8 +103,8 @@ def recognition_profile(cases: Sequence[Case]) -> dict[str, list[float]]:
     split's profile beside its reference's: revisits recognised far more easily than the reference's
     choose thresholds that refuse the reference's own (docs/results.md, "Synthetic against real")."""
     out = {}
-    for t in CASE_TYPES:
-        v = [c.s_plus for c in cases if c.type == t and t not in NOVEL_TYPES and c.s_plus is not None]
+    for t in (t for t in CASE_TYPES if t not in NOVEL_TYPES):
+        v = [c.s_plus for c in cases if c.type == t and c.s_plus is not None]
         if v:
             out[t] = [at_precision(float(q)) for q in np.quantile(np.asarray(v, dtype=float), [0, 0.25, 0.5, 0.75, 1])]
     return out
