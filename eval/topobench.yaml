@@ -11,6 +11,6 @@ mappers:
   gm: {}
   sm-med: {h: 9}
   sm-all: {h: 9}
-  pbu: {alpha: 1.0, beta: 1.0e-6, w_u: 7, kappa: 15.0, eta: 0.3, s_new: 0.25, p_leave: 0.01, p_return: 0.1}
+  pbu: {alpha: 1.0, beta: 1.0e-6, w_u: 7, kappa: 15.0, eta: 0.3, s_new: 0.22, p_leave: 0.01, p_return: 0.1}
   fabmap: {p_z_e: 0.39, p_z_not_e: 0.005, p_new: 0.9, motion: [0.05, 0.1, 0.3, 0.4, 0.1, 0.05]}
   ratslam: {size_xy: 11, size_th: 36, cell_m: 0.5}

@@ -2,7 +2,8 @@
 row's own scale" and "on the map's own scale"): the fixed similarity s_new, the keyframe's row — mean +
 z sd, or median + z robust sd (1.4826 · MAD) — or the map (`map:Q`: quantile Q of each map keyframe's
 best similarity to map nodes more than w_u keyframes away), run on one split beside each other through
-the Python API; prints Table II.
+the Python API; prints Table II, then per variant the tuning measure of docs/baselines.md (the best BLA
+over τ on every case, validation and test together) and the best test P.O. accuracy over τ.
 
     python scripts/pbu-new-state.py SPLIT fixed:0.25,mean:2,med:1.5,map:0 [JOBS]
 """
@@ -14,6 +15,8 @@ import numpy as np
 
 import topobench_sim as tb
 from topobench_sim.mappers.learned import BeliefUpdate
+from topobench_sim.records import CASE_TYPES
+from topobench_sim.scoring.rates import bla
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,27 @@ def main() -> None:
     mappers = [NewStatePBU(rule=r, z=float(z), name=f"{r}{float(z):g}") for r, z in specs]
     run = tb.evaluate(split, mappers, suite="topobench", jobs=int(sys.argv[3]) if len(sys.argv) > 3 else 1)
     print(run.table())
+    for m in mappers:
+        print(f"{m.name}: {tuning_line(run.summary(m.name))}")
+
+
+def tuning_line(summary) -> str:
+    """The best BLA over τ on every case (val + test) with its τ, and the best test P.O. accuracy."""
+    def counts(fig):
+        types = fig.to_json()["types"]
+        return [types[t]["k"] for t in CASE_TYPES], [types[t]["n"] for t in CASE_TYPES]
+
+    rows = [(counts(r.val), counts(r.test), r.tau) for r in summary.sweep]
+    k = np.array([np.add(v[0], t[0]) for v, t, _ in rows])
+    n = np.add(*[np.array(x[1]) for x in rows[0][:2]])
+    every = bla(k, n)
+    po = CASE_TYPES.index("P.O.")
+    n_po = rows[0][1][1][po]
+    best_po = max(t[0][po] for _, t, _ in rows) / n_po if n_po else float("nan")
+    if np.all(np.isnan(every)):
+        return f"BLA on every case undefined (a type has no case); best test P.O. {best_po:.3f}"
+    i = int(np.nanargmax(every))
+    return f"best BLA on every case {every[i]:.3f} at τ {rows[i][2]:g}; best test P.O. {best_po:.3f}"
 
 
 if __name__ == "__main__":

@@ -115,7 +115,7 @@ class BeliefUpdate:
     w_u: int = 7
     kappa: float = 15.0
     eta: float = 0.3
-    s_new: float = 0.25     # measured on the mapping model dinov2s-b7-vlad: docs/baselines.md "PBU's new-place state"
+    s_new: float = 0.22     # measured on the mapping model dinov2s-b7-vlad: docs/baselines.md "PBU's new-place state"
     p_leave: float = 0.01
     p_return: float = 0.1
     name: str = "pbu"
