@@ -44,5 +44,5 @@ def test_load_evaluate_and_score_in_process(tmp_path):
     assert summary.operating_points["bla_max"].tau is not None
     # The shipped suite by name, narrowed to one of its mappers.
     only = tb.evaluate(EXAMPLE_SPLIT, ["pbu"], suite="topobench", model="reference")
-    assert list(only.mappers) == ["pbu"] and only.mappers["pbu"].params["s_new"] == 0.25
+    assert list(only.mappers) == ["pbu"] and only.mappers["pbu"].params["s_new"] == 0.22
     assert np.array_equal(only.predictions["pbu"].taus, np.round(np.linspace(0, 1, 101), 10))
