@@ -24,7 +24,7 @@ class NewStatePBU(BeliefUpdate):
     """The shipped PBU whose new state scores by `rule` ("fixed", "mean", "med", "map") with value `z`."""
 
     rule: str = "fixed"
-    z: float = 0.25
+    z: float = 0.22
     name: str = "pbu-variant"
 
     def run(self, view, taus):  # noqa: D102
