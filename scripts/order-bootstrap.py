@@ -23,6 +23,7 @@ from topobench_sim.records import CASE_TYPES, ROLES
 from topobench_sim.scoring.operating_points import choose_ao_index, choose_bla_max_index
 from topobench_sim.scoring.outcomes import outcomes_from_predictions
 from topobench_sim.scoring.rates import bla
+from topobench_sim.scoring.summary import type_counts
 from topobench_sim.scoring.transfer import kendall_tau_b
 
 # The paper's Table II (../shared/reference/baselines.md): BLA at L_A.O.@90 and at BLA_max.
@@ -60,11 +61,9 @@ def load(run: Path):
 
 def bla_at_points(success: np.ndarray, types: np.ndarray, is_val: np.ndarray, weight: np.ndarray) -> dict:
     """Test BLA at the operating points chosen on the (weighted) validation cases."""
-    def counts(mask):
-        w = weight * mask
-        k = np.stack([(success * (w * (types == t))[:, None]).sum(0) for t in range(len(CASE_TYPES))], axis=-1)
-        n = np.array([(w * (types == t)).sum() for t in range(len(CASE_TYPES))])
-        return k, n
+    def counts(mask):   # a redraw's weights are whole multiplicities: weighted counts are counts
+        w = (weight * mask).astype(np.int64)[:, None]
+        return type_counts(types, success * w)[0], type_counts(types, w)[0][0]
     kv, nv = counts(is_val)
     kt, nt = counts(~is_val)
     out = {}

@@ -66,22 +66,17 @@ def main() -> None:
 
 def tuning_line(summary) -> str:
     """The best BLA over τ on every case (val + test) with its τ, and the best test P.O. accuracy."""
-    def counts(fig):
-        types = fig.to_json()["types"]
-        return [types[t]["k"] for t in CASE_TYPES], [types[t]["n"] for t in CASE_TYPES]
+    def k_n(fig):
+        return [[fig.rates[t].k, fig.rates[t].n] for t in CASE_TYPES]
 
-    rows = [(counts(r.val), counts(r.test), r.tau) for r in summary.sweep]
-    k = np.array([np.add(v[0], t[0]) for v, t, _ in rows])
-    n = np.add(*[np.array(x[1]) for x in rows[0][:2]])
-    every = bla(k, n)
-    po = CASE_TYPES.index("P.O.")
-    n_po = rows[0][1][1][po]
-    best_po = max(t[0][po] for _, t, _ in rows) / n_po if n_po else float("nan")
+    counts = np.array([np.add(k_n(r.val), k_n(r.test)) for r in summary.sweep])   # (τ, type, k/n)
+    every = bla(counts[..., 0], counts[0, :, 1])
+    po = [r.test.rates["P.O."] for r in summary.sweep]
+    best_po = max(r.k for r in po) / po[0].n if po[0].n else float("nan")
     if np.all(np.isnan(every)):
         return f"BLA on every case undefined (a type has no case); best test P.O. {best_po:.3f}"
     i = int(np.nanargmax(every))
-    return f"best BLA on every case {every[i]:.3f} at τ {rows[i][2]:g}; best test P.O. {best_po:.3f}"
-
+    return f"best BLA on every case {every[i]:.3f} at τ {summary.sweep[i].tau:g}; best test P.O. {best_po:.3f}"
 
 if __name__ == "__main__":
     main()
