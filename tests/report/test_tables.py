@@ -56,6 +56,9 @@ def test_table_ii_shows_the_best_over_the_sweep_where_no_point_is_defined():
     assert "### Best over the τ sweep (no operating point: no A.O. validation cases)" in table
     assert "not an operating point; no BLA" in table  # BLA stays undefined, nothing is invented
     assert "| gm |" + " — |" * 15 in table  # the operating points themselves stay undefined
+    # The footnote gives the first undefined point's reason (L_A.O.@90's), whatever the hash seed.
+    assert NO_AO["operating_points"]["ao@0.90"]["note"] != NO_AO["operating_points"]["bla_max"]["note"]
+    assert f"Undefined operating points (—): {NO_AO['operating_points']['ao@0.90']['note']}." in table
     tex = table_ii_latex({"gm_x": NO_AO})
     assert r"Best over the $\tau$ sweep (no operating point: no A.O. validation cases)" in tex
     assert (r"gm\_x & \makecell{0.750\\ \scriptsize[0.28, 0.97]\\ \scriptsize$\tau = 0.5$} & "

@@ -113,8 +113,7 @@ def table_ii_markdown(mappers: dict) -> str:
         if sweep:
             run = name.split("@", 1)[1] if "@" in name else ""
             counts.setdefault(run, ", ".join(f"{t} {sweep[0]['test']['types'][t]['n']}" for t in CASE_TYPES))
-        notes = {op.get("note") for op in doc["operating_points"].values() if op and op.get("tau") is None}
-        why = why or next((x for x in notes if x), "")
+        why = why or _undefined_note(doc)
     if len(set(counts.values())) > 1:
         cases = "; ".join(f"{run} {text}" for run, text in counts.items())
     else:
@@ -157,8 +156,14 @@ def _missing_val(doc: dict) -> str:
     missing = [t for t in CASE_TYPES if sweep and not sweep[0]["val"]["types"][t]["n"]]
     if missing:
         return f"no {', '.join(missing)} validation cases"
-    notes = [op.get("note") for op in doc["operating_points"].values() if op and op.get("tau") is None]
-    return next((x for x in notes if x), "undefined")
+    return _undefined_note(doc) or "undefined"
+
+
+def _undefined_note(doc: dict) -> str:
+    """The note of a mapper document's first undefined operating point that has one, in the document's
+    order of points (never a set's: the same run must give the same table bytes), or ""."""
+    return next((op["note"] for op in doc["operating_points"].values()
+                 if op and op.get("tau") is None and op.get("note")), "")
 
 
 def _needs_best(mappers: dict) -> dict[str, dict]:
