@@ -94,3 +94,34 @@ def test_a_dimmer_condition_dims_the_lamps_too():
     ratio = (dim ** (1 / GAMMA)) / (lit ** (1 / GAMMA))
     assert ratio == pytest.approx(np.full(3, 0.5), abs=0.08)
     assert (off < lit).all()  # lamps off: only the night sky and ambient
+
+
+def test_at_night_the_outdoors_is_a_thousandth_of_the_days():
+    """Street-lit paving and an urban sky against the daylit outdoors (docs/worlds.md, "The outdoors"):
+    about 10⁻³ in linear light, where the night's moon and ambient alone would give 0.05."""
+    from topobench_sim.render.bake import GAMMA, outdoor_colours
+
+    boxes = box_batches([Box((0.0, 0.0, 5.0), (1.0, 1.0, 1.0), "sky"), Box((0.0, 0.0, -0.1), (1.0, 1.0, 0.1), "ground")])
+    linear = {h: {n: c[0, :3] ** (1 / GAMMA) for n, c in outdoor_colours(boxes, LIGHTING_PRESETS[h]).items()}
+              for h in ("day", "dusk", "night")}
+    for name in ("sky", "ground"):
+        share = linear["night"][name].mean() / linear["day"][name].mean()
+        assert 3e-4 < share < 3e-3, (name, share)
+        assert linear["dusk"][name].mean() > 0.2 * linear["day"][name].mean()  # a low sun still lights the sky
+
+
+def test_clouds_move_between_visits_and_the_ground_stays_put():
+    """Two conditions with other seeds see the sky's texture shifted (a window's patch of cloud is no
+    landmark), the same seed the same bytes; the ground's texture never moves."""
+    from topobench_sim.render.surfaces import drift_clouds
+    from topobench_sim.world import Condition
+
+    outdoor = box_batches([Box((0.0, 40.0, 6.0), (80.0, 0.1, 14.0), "sky", 0.0, 12.0),
+                           Box((0.0, 0.0, -0.08), (80.0, 80.0, 0.06), "ground", 0.0, 1.2)])
+    a, b, a2 = (drift_clouds(outdoor, Condition("day", seed=s)) for s in (0, 1, 0))
+    shift = a["sky"].uvs - b["sky"].uvs
+    assert np.ptp(shift, axis=0) == pytest.approx([0.0, 0.0], abs=1e-5)  # one shift for the whole sky
+    assert (np.abs(shift[0]) > 1e-3).any() and (np.abs(shift[0]) < 1.0).all()
+    assert np.array_equal(a["sky"].uvs, a2["sky"].uvs)
+    assert np.array_equal(a["ground"].uvs, outdoor["ground"].uvs) and np.array_equal(b["ground"].uvs, outdoor["ground"].uvs)
+    assert np.array_equal(a["sky"].positions, outdoor["sky"].positions)

@@ -212,10 +212,12 @@ def emissive_colours(batches: dict[str, MeshBatch], rgb) -> dict[str, np.ndarray
 
 
 def outdoor_colours(batches: dict[str, MeshBatch], light: Lighting, exposure: float = EXPOSURE) -> dict[str, np.ndarray]:
-    """Sky and ground as daylight shows them (no shadows outside: nothing stands there)."""
+    """Sky and ground as the hour's daylight shows them (no shadows outside: nothing stands there),
+    scaled by the lighting's `outdoor` (at night the outdoors is all but dark)."""
     el = math.radians(light.sun_elevation_deg)
-    sky = np.array(light.sun_colour) * light.sun_intensity * 0.75 + np.array(light.ambient) * 0.8
-    ground = np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0) + sky * 0.3
+    sky = (np.array(light.sun_colour) * light.sun_intensity * 0.75 + np.array(light.ambient) * 0.8) * light.outdoor
+    ground = (np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0) * light.outdoor
+              + sky * 0.3)
     out = {}
     for n, b in batches.items():
         rgb = sky if n == "sky" else ground

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from topobench_sim.world.conditions import Condition, apply_condition
+from topobench_sim.world.conditions import CLOUD_DRIFT_SEED, Condition, apply_condition
 from topobench_sim.world.geometry import MeshBatch
 from topobench_sim.world.meshes import box_batches, merge, piece_batches
 from topobench_sim.world.record import World
@@ -75,7 +75,18 @@ def _catalog_parts(world: World, condition: Condition, route_xy) -> tuple[dict, 
     outdoor = [b for b in world.structure if b.material in world.outdoor]
     indoor = [b for b in world.structure if b.material not in world.outdoor] + [b for e in rest for b in e.boxes]
     lit = merge(box_batches(indoor, SUBDIVIDE), piece_batches(assets, [p for e in rest for p in e.pieces]))
-    return lit, piece_batches(assets, [p for e in lights for p in e.pieces]), box_batches(outdoor)
+    return lit, piece_batches(assets, [p for e in lights for p in e.pieces]), drift_clouds(box_batches(outdoor), condition)
+
+
+def drift_clouds(outdoor: dict[str, MeshBatch], condition: Condition) -> dict[str, MeshBatch]:
+    """The outdoors with the sky's texture shifted by a fraction of its repeat drawn from the
+    condition's seed: clouds move between visits, so a window's patch of sky is no landmark; the
+    ground stays put."""
+    if "sky" not in outdoor:
+        return outdoor
+    shift = np.random.default_rng([condition.seed, CLOUD_DRIFT_SEED]).random(2).astype(np.float32)
+    b = outdoor["sky"]
+    return {**outdoor, "sky": MeshBatch(b.positions, b.normals, b.uvs + shift, b.faces)}
 
 
 def geometry(world: World, condition: Condition | None = None) -> dict[str, MeshBatch]:
