@@ -97,17 +97,24 @@ def test_a_dimmer_condition_dims_the_lamps_too():
 
 
 def test_at_night_the_outdoors_is_a_thousandth_of_the_days():
-    """Street-lit paving and an urban sky against the daylit outdoors (docs/worlds.md, "The outdoors"):
-    about 10⁻³ in linear light, where the night's moon and ambient alone would give 0.05."""
-    from topobench_sim.render.bake import GAMMA, outdoor_colours
+    """Street-lit paving against the daylit outdoors (docs/worlds.md, "The outdoors"): about 10⁻³ in
+    linear light, where the night's moon and ambient alone would give 0.05 — seen through the windows,
+    and as the light the windows let in: at night a room is lit by its lamps. Read through the
+    lighting a render uses (a condition's resolved lighting)."""
+    from topobench_sim.render.bake import GAMMA, Terms, outdoor_colours
+    from topobench_sim.world import Condition
 
+    light = {h: Condition(h).resolved_lighting() for h in ("day", "dusk", "night")}
     boxes = box_batches([Box((0.0, 0.0, 5.0), (1.0, 1.0, 1.0), "sky"), Box((0.0, 0.0, -0.1), (1.0, 1.0, 0.1), "ground")])
-    linear = {h: {n: c[0, :3] ** (1 / GAMMA) for n, c in outdoor_colours(boxes, LIGHTING_PRESETS[h]).items()}
-              for h in ("day", "dusk", "night")}
+    linear = {h: {n: c[0, :3] ** (1 / GAMMA) for n, c in outdoor_colours(boxes, light[h]).items()} for h in light}
     for name in ("sky", "ground"):
         share = linear["night"][name].mean() / linear["day"][name].mean()
         assert 3e-4 < share < 3e-3, (name, share)
         assert linear["dusk"][name].mean() > 0.2 * linear["day"][name].mean()  # a low sun still lights the sky
+    # a point by a window in the sun, with no lamp near: ambient, window light and sun alone
+    by_window = {"p": Terms(np.ones(1), np.ones(1), np.zeros(1), np.ones(1))}
+    inside = {h: vertex_colours(by_window, light[h])["p"][0, :3] ** (1 / GAMMA) for h in light}
+    assert 3e-4 < inside["night"].mean() / inside["day"].mean() < 3e-3
 
 
 def test_clouds_move_between_visits_and_the_ground_stays_put():

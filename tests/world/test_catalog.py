@@ -264,3 +264,14 @@ def test_an_export_has_the_triangles_the_renderer_draws_without_baking_them(worl
     assert sorted(drawn) == sorted(exported)
     for name, b in drawn.items():
         assert np.array_equal(b.positions, exported[name].positions) and np.array_equal(b.faces, exported[name].faces)
+
+
+def test_the_renderer_draws_each_visit_under_its_own_clouds(world):
+    """What a render draws of the outdoors: the sky's texture shifted by the condition's seed (the
+    map tour's and a test tour's seeds differ), the ground's the same for every visit."""
+    from topobench_sim.render.surfaces import geometry
+
+    one, other = (geometry(world, Condition("day", seed=s)) for s in (2026, 2027))
+    shift = one["sky"].uvs - other["sky"].uvs
+    assert np.abs(shift).max() > 1e-3 and np.ptp(shift, axis=0).max() < 1e-4
+    assert np.array_equal(one["ground"].uvs, other["ground"].uvs)

@@ -189,14 +189,16 @@ def vertex_colours(terms: dict[str, Terms], light: Lighting, lamp_scale: float =
     """The baked colour of every vertex under a lighting: ambient (sky light and light bounced off
     the room, both blocked where the hemisphere is occluded), light through windows, lamps (the
     building's own at every time of day, scaled by `lamp_scale`: a condition's intensity; 0 is
-    lamps off), sun."""
+    lamps off), sun. What comes in from outside (the preset's ambient sky light, the window's light
+    and the sun) is scaled by the lighting's `outdoor`, as the sky and ground seen through the
+    windows are: at night the room is lit by its lamps."""
     k_lamp = K_LAMP * lamp_scale
     lamp_rgb = np.array(light.lamp_colour) * k_lamp
-    sun_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SUN
-    sky_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SKY * 0.35 + np.array(light.ambient) * K_SKY
+    sun_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SUN * light.outdoor
+    sky_rgb = (np.array(light.sun_colour) * light.sun_intensity * K_SKY * 0.35 + np.array(light.ambient) * K_SKY) * light.outdoor
     every = [t for t in terms.values()]
     mean_direct = float(np.mean(np.concatenate([t.lamp for t in every]))) * k_lamp if every else 0.0
-    ambient = np.array(light.ambient) * K_AMBIENT + K_BOUNCE * mean_direct * np.array(light.lamp_colour)
+    ambient = np.array(light.ambient) * K_AMBIENT * light.outdoor + K_BOUNCE * mean_direct * np.array(light.lamp_colour)
     out = {}
     for name, t in terms.items():
         rgb = (t.ao[:, None] * ambient + t.sky[:, None] * sky_rgb + t.lamp[:, None] * lamp_rgb

@@ -14,9 +14,10 @@ from topobench_sim.world.pieces import Piece
 
 @dataclass(frozen=True)
 class Lighting:
-    """Ambient colour, a sun (directional) and ceiling lamps (point lights); `outdoor` scales the
-    light of the sky and ground seen through the windows against what the preset's sun and ambient
-    give them (docs/worlds.md, "The outdoors")."""
+    """Ambient colour, a sun (directional) and ceiling lamps (point lights); `outdoor` scales what
+    comes from outside against what the preset's sun and ambient give it: the sky and ground seen
+    through the windows, and the window light and sun patches they let in (docs/worlds.md, "The
+    outdoors")."""
 
     ambient: tuple[float, float, float]
     sun_colour: tuple[float, float, float]
@@ -31,8 +32,8 @@ class Lighting:
 LIGHTING_PRESETS: dict[str, Lighting] = {
     "day": Lighting((0.42, 0.42, 0.42), (1.0, 0.98, 0.92), 2.6, 35.0, 40.0, (1.0, 0.97, 0.9), 3.0),
     "dusk": Lighting((0.22, 0.17, 0.14), (1.0, 0.62, 0.35), 1.6, 250.0, 12.0, (1.0, 0.8, 0.55), 6.0),
-    # outdoors at night: street-lit paving (about 10 lx) and an urban sky, some 10⁻³ of the daylit outdoors
-    # (10⁴ lx and more): 0.02 of what the night's moon and ambient would give, which is 0.05 of the day's
+    # at night what comes from outside is street-lit paving (about 10 lx, against 10⁴ lx and more by day): 0.02 of
+    # what the night's moon and ambient would give, which is 0.05 of the day's, so about 10⁻³ of the daylit outdoors
     "night": Lighting((0.05, 0.06, 0.09), (0.5, 0.6, 1.0), 0.15, 0.0, 60.0, (0.9, 0.92, 1.0), 9.0, 0.02),
 }
 
