@@ -5,8 +5,9 @@ It renders the training tour of every shipped scene (scenes/*.yaml) exactly as `
 generate` renders a split's training traversals — the world at the scene's seed + TRAIN_SEED_OFFSET,
 a tour of all its regions, the map condition — and learns the codebook from them with
 `FabMap.learn`, the code path of `FabMap.fit`. Same inputs, same bytes: the .npz has fixed
-timestamps and order, so a re-run reproduces it (the manifest's sha256 says which file `fit`
-accepts). Our own renders: CC0-1.0.
+timestamps and order, so a re-run with the same renderer reproduces it (the manifest's sha256 says
+which file `fit` accepts; since the drifting sky of 2026-12-25 a re-run writes another one,
+docs/baselines.md). Our own renders: CC0-1.0.
 
 Run: .venv/bin/python scripts/make-fabmap-codebook.py [--work DIR] [--out FILE.npz]
 """

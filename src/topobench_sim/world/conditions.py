@@ -33,7 +33,7 @@ LIGHTING_PRESETS: dict[str, Lighting] = {
     "day": Lighting((0.42, 0.42, 0.42), (1.0, 0.98, 0.92), 2.6, 35.0, 40.0, (1.0, 0.97, 0.9), 3.0),
     "dusk": Lighting((0.22, 0.17, 0.14), (1.0, 0.62, 0.35), 1.6, 250.0, 12.0, (1.0, 0.8, 0.55), 6.0),
     # at night what comes from outside is street-lit paving (about 10 lx, against 10⁴ lx and more by day): 0.02 of
-    # what the night's moon and ambient would give, which is 0.05 of the day's, so about 10⁻³ of the daylit outdoors
+    # what the night's moon and ambient would give (0.04–0.16 of the day's), so about 10⁻³ of the daylit outdoors
     "night": Lighting((0.05, 0.06, 0.09), (0.5, 0.6, 1.0), 0.15, 0.0, 60.0, (0.9, 0.92, 1.0), 9.0, 0.02),
 }
 
