@@ -93,7 +93,7 @@ def test_a_dimmer_condition_dims_the_lamps_too():
 
     ratio = (dim ** (1 / GAMMA)) / (lit ** (1 / GAMMA))
     assert ratio == pytest.approx(np.full(3, 0.5), abs=0.08)
-    assert (off < lit).all()  # lamps off: only the night sky and ambient
+    assert (off < lit).all()  # lamps off: only the little that comes from outside at night
 
 
 def test_at_night_the_outdoors_is_a_thousandth_of_the_days():
