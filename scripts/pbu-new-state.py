@@ -78,5 +78,6 @@ def tuning_line(summary) -> str:
     i = int(np.nanargmax(every))
     return f"best BLA on every case {every[i]:.3f} at τ {summary.sweep[i].tau:g}; best test P.O. {best_po:.3f}"
 
+
 if __name__ == "__main__":
     main()
