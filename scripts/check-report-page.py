@@ -4,6 +4,7 @@ failed request, every image decodes, every link resolves, and a screenshot that 
 Usage: scripts/check-report-page.py out/demo/report/index.html out/report-page.png [WIDTH HEIGHT]
 (the README's docs/images/report-page.png is made this way, by scripts/sim-to-real.sh)."""
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -12,19 +13,23 @@ from topobench_sim.report.browser import check_page
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) not in (2, 4):
-        print(__doc__.strip().splitlines()[-2], file=sys.stderr)
-        return 2
-    size = (int(argv[2]), int(argv[3])) if len(argv) == 4 else (1280, 900)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("page", type=Path, help="the report's index.html")
+    ap.add_argument("screenshot", type=Path, help="where the PNG screenshot goes")
+    ap.add_argument("size", type=int, nargs="*", default=[1280, 900], metavar="WIDTH HEIGHT",
+                    help="the window in pixels (default 1280 900)")
+    args = ap.parse_args(argv)
+    if len(args.size) != 2:
+        ap.error("give the size as WIDTH HEIGHT")
     try:
-        check = check_page(Path(argv[0]), Path(argv[1]), *size)
+        check = check_page(args.page, args.screenshot, *args.size)
     except InputError as exc:
         print(f"check-report-page: error: {exc}", file=sys.stderr)
         return 2
     for line in check.problems:
         print(f"problem: {line}")
-    print(f"{argv[0]}: {check.images} images and {check.links} links checked, {len(check.problems)} problems; "
-          f"screenshot {check.size[0]}×{check.size[1]} → {argv[1]}")
+    print(f"{args.page}: {check.images} images and {check.links} links checked, {len(check.problems)} problems; "
+          f"screenshot {check.size[0]}×{check.size[1]} → {args.screenshot}")
     return 1 if check.problems else 0
 
 

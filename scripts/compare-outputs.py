@@ -7,6 +7,7 @@ Run: .venv/bin/python scripts/compare-outputs.py out/demo out/demo-again
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import sys
 from pathlib import Path
@@ -19,10 +20,11 @@ def files(root: Path) -> dict[str, Path]:
 
 
 def main() -> int:
-    if len(sys.argv) != 3:
-        print(__doc__.strip().splitlines()[-1], file=sys.stderr)
-        return 2
-    a, b = Path(sys.argv[1]), Path(sys.argv[2])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("a", type=Path, help="one output folder")
+    ap.add_argument("b", type=Path, help="the other")
+    args = ap.parse_args()
+    a, b = args.a, args.b
     fa, fb = files(a), files(b)
     problems = [f"only in {a}: {k}" for k in sorted(set(fa) - set(fb))]
     problems += [f"only in {b}: {k}" for k in sorted(set(fb) - set(fa))]

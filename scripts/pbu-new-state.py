@@ -8,15 +8,20 @@ over τ on every case, validation and test together) and the best test P.O. accu
     python scripts/pbu-new-state.py SPLIT fixed:0.25,mean:2,med:1.5,map:0 [JOBS]
 """
 
+import argparse
 import sys
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 import topobench_sim as tb
+from topobench_sim.errors import InputError
 from topobench_sim.mappers.learned import BeliefUpdate
 from topobench_sim.records import CASE_TYPES
 from topobench_sim.scoring.rates import bla
+
+
+RULES = ("fixed", "mean", "med", "map")
 
 
 @dataclass(frozen=True)
@@ -56,9 +61,23 @@ def map_new_score(view, w_u: int, q: float) -> float:
 
 
 def main() -> None:
-    split, specs = sys.argv[1], [x.split(":") for x in sys.argv[2].split(",")]
-    mappers = [NewStatePBU(rule=r, z=float(z), name=f"{r}{float(z):g}") for r, z in specs]
-    run = tb.evaluate(split, mappers, suite="topobench", jobs=int(sys.argv[3]) if len(sys.argv) > 3 else 1)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("split", help="a split folder")
+    ap.add_argument("variants", help="comma-separated RULE:VALUE, RULE one of " + ", ".join(RULES))
+    ap.add_argument("jobs", type=int, nargs="?", default=1, help="local processes (default 1)")
+    args = ap.parse_args()
+    specs = [x.split(":") for x in args.variants.split(",")]
+    if any(len(x) != 2 or x[0] not in RULES for x in specs):
+        ap.error(f"variants: {args.variants!r} is not RULE:VALUE,… with RULE one of {', '.join(RULES)}")
+    try:
+        mappers = [NewStatePBU(rule=r, z=float(z), name=f"{r}{float(z):g}") for r, z in specs]
+    except ValueError:
+        ap.error(f"variants: {args.variants!r} has a VALUE that is not a number")
+    try:
+        run = tb.evaluate(args.split, mappers, suite="topobench", jobs=args.jobs)
+    except InputError as exc:
+        print(f"pbu-new-state: error: {exc}", file=sys.stderr)
+        sys.exit(2)
     print(run.table())
     for m in mappers:
         print(f"{m.name}: {tuning_line(run.summary(m.name))}")

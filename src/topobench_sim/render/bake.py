@@ -189,16 +189,15 @@ def vertex_colours(terms: dict[str, Terms], light: Lighting, lamp_scale: float =
     """The baked colour of every vertex under a lighting: ambient (sky light and light bounced off
     the room, both blocked where the hemisphere is occluded), light through windows, lamps (the
     building's own at every time of day, scaled by `lamp_scale`: a condition's intensity; 0 is
-    lamps off), sun. What comes in from outside (the preset's ambient sky light, the window's light
-    and the sun) is scaled by the lighting's `outdoor`, as the sky and ground seen through the
-    windows are: at night the room is lit by its lamps."""
+    lamps off), sun. The preset's ambient and sun are what comes in from outside; at night they are
+    faint and the room is lit by its lamps."""
     k_lamp = K_LAMP * lamp_scale
     lamp_rgb = np.array(light.lamp_colour) * k_lamp
-    sun_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SUN * light.outdoor
-    sky_rgb = (np.array(light.sun_colour) * light.sun_intensity * K_SKY * 0.35 + np.array(light.ambient) * K_SKY) * light.outdoor
+    sun_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SUN
+    sky_rgb = np.array(light.sun_colour) * light.sun_intensity * K_SKY * 0.35 + np.array(light.ambient) * K_SKY
     every = [t for t in terms.values()]
     mean_direct = float(np.mean(np.concatenate([t.lamp for t in every]))) * k_lamp if every else 0.0
-    ambient = np.array(light.ambient) * K_AMBIENT * light.outdoor + K_BOUNCE * mean_direct * np.array(light.lamp_colour)
+    ambient = np.array(light.ambient) * K_AMBIENT + K_BOUNCE * mean_direct * np.array(light.lamp_colour)
     out = {}
     for name, t in terms.items():
         rgb = (t.ao[:, None] * ambient + t.sky[:, None] * sky_rgb + t.lamp[:, None] * lamp_rgb
@@ -214,11 +213,11 @@ def emissive_colours(batches: dict[str, MeshBatch], rgb) -> dict[str, np.ndarray
 
 
 def outdoor_colours(batches: dict[str, MeshBatch], light: Lighting, exposure: float = EXPOSURE) -> dict[str, np.ndarray]:
-    """Sky and ground as the hour's daylight shows them (no shadows outside: nothing stands there),
-    scaled by the lighting's `outdoor` (at night the outdoors is all but dark)."""
+    """Sky and ground as the hour's daylight shows them (no shadows outside: nothing stands there;
+    at night the outdoors is all but dark)."""
     el = math.radians(light.sun_elevation_deg)
-    sky = (np.array(light.sun_colour) * light.sun_intensity * 0.75 + np.array(light.ambient) * 0.8) * light.outdoor
-    ground = (np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0) * light.outdoor
+    sky = np.array(light.sun_colour) * light.sun_intensity * 0.75 + np.array(light.ambient) * 0.8
+    ground = (np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0)
               + sky * 0.3)
     out = {}
     for n, b in batches.items():

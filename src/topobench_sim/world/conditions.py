@@ -14,10 +14,9 @@ from topobench_sim.world.pieces import Piece
 
 @dataclass(frozen=True)
 class Lighting:
-    """Ambient colour, a sun (directional) and ceiling lamps (point lights); `outdoor` scales what
-    comes from outside against what the preset's sun and ambient give it: the sky and ground seen
-    through the windows, and the window light and sun patches they let in (docs/worlds.md, "The
-    outdoors")."""
+    """Ambient colour, a sun (directional) and ceiling lamps (point lights). The ambient (sky light)
+    and the sun are what comes from outside: they light the sky and ground seen through the windows,
+    and the window light and sun patches they let in (docs/worlds.md, "The outdoors")."""
 
     ambient: tuple[float, float, float]
     sun_colour: tuple[float, float, float]
@@ -26,15 +25,17 @@ class Lighting:
     sun_elevation_deg: float
     lamp_colour: tuple[float, float, float]
     lamp_intensity: float
-    outdoor: float = 1.0
 
+
+NIGHT_OUTSIDE = 0.02  # street-lit paving against a moonlit sky (docs/worlds.md, "The outdoors")
 
 LIGHTING_PRESETS: dict[str, Lighting] = {
     "day": Lighting((0.42, 0.42, 0.42), (1.0, 0.98, 0.92), 2.6, 35.0, 40.0, (1.0, 0.97, 0.9), 3.0),
     "dusk": Lighting((0.22, 0.17, 0.14), (1.0, 0.62, 0.35), 1.6, 250.0, 12.0, (1.0, 0.8, 0.55), 6.0),
-    # at night what comes from outside is street-lit paving (about 10 lx, against 10⁴ lx and more by day): 0.02 of
-    # what the night's moon and ambient would give (0.04–0.16 of the day's), so about 10⁻³ of the daylit outdoors
-    "night": Lighting((0.05, 0.06, 0.09), (0.5, 0.6, 1.0), 0.15, 0.0, 60.0, (0.9, 0.92, 1.0), 9.0, 0.02),
+    # at night what comes from outside is street-lit paving (about 10 lx, against 10⁴ lx and more by day): sky light
+    # and moon at NIGHT_OUTSIDE of a moonlit sky's (itself 0.04–0.16 of the day's), about 10⁻³ of the day's
+    "night": Lighting(tuple(a * NIGHT_OUTSIDE for a in (0.05, 0.06, 0.09)), (0.5, 0.6, 1.0), 0.15 * NIGHT_OUTSIDE,
+                      0.0, 60.0, (0.9, 0.92, 1.0), 9.0),
 }
 
 CLOUD_DRIFT_SEED = 23  # the sky's texture offset is drawn from [condition seed, this]
@@ -76,7 +77,7 @@ class Condition:
         k = self.intensity
         return Lighting(tuple(np.clip(np.array(base.ambient) * t * k, 0, 1)), tuple(np.array(base.sun_colour) * t),
                         base.sun_intensity * k, base.sun_azimuth_deg, base.sun_elevation_deg,
-                        tuple(np.array(base.lamp_colour) * t), base.lamp_intensity * k, base.outdoor)
+                        tuple(np.array(base.lamp_colour) * t), base.lamp_intensity * k)
 
 
 def apply_condition(elements: tuple[Element, ...], condition: Condition, regions, clutter_material: str,
