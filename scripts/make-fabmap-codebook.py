@@ -2,12 +2,12 @@
 .json manifest), which `FabMap.fit(None)` uses on splits without training traversals.
 
 It renders the training tour of every shipped scene (scenes/*.yaml) exactly as `topobench
-generate` renders a split's training traversals — the world at the scene's seed + TRAIN_SEED_OFFSET,
-a tour of all its regions, the map condition — and learns the codebook from them with
-`FabMap.learn`, the code path of `FabMap.fit`. Same inputs, same bytes: the .npz has fixed
-timestamps and order, so a re-run with the same renderer reproduces it (the manifest's sha256 says
-which file `fit` accepts; since the drifting sky of 2026-12-25 a re-run writes another one,
-docs/baselines.md). Our own renders: CC0-1.0.
+generate` renders a split's training traversals (`generate.pipeline.training_unit`: the world at the
+scene's seed + TRAIN_SEED_OFFSET, a tour of all its regions, storey by storey in a building, the map
+condition, condition seed 0) and learns the codebook from them with `FabMap.learn`, the code path of
+`FabMap.fit`. Same inputs, same bytes: the .npz has fixed timestamps and order, so a re-run with the
+same renderer reproduces it (the manifest's sha256 says which file `fit` accepts; docs/baselines.md).
+Our own renders: CC0-1.0.
 
 Run: .venv/bin/python scripts/make-fabmap-codebook.py [--work DIR] [--out FILE.npz]
 """
@@ -24,15 +24,15 @@ from pathlib import Path
 
 import cv2
 
-from topobench_sim.generate.pipeline import TRAIN_SEED_OFFSET
+from topobench_sim.generate.pipeline import TRAIN_SEED_OFFSET, training_unit
 from topobench_sim.generate.recipe import ConditionSpec
-from topobench_sim.generate.units import RenderUnit, run_unit, tour, variant_recipe
+from topobench_sim.generate.units import RenderUnit, run_unit
 from topobench_sim.io.descriptors import image_sha256
 from topobench_sim.io.traversal import read_frames
 from topobench_sim.mappers.base import ImageSource, TrainingData
 from topobench_sim.mappers.fabmap import DEFAULT_CODEBOOK, FabMap, codebook_bytes
 from topobench_sim.vpr.images import load_rgb
-from topobench_sim.world import GeodesicOracle, build_world, load_recipe
+from topobench_sim.world import load_recipe
 
 ROOT = Path(__file__).resolve().parents[1]
 CONDITION = ConditionSpec("day")  # the shipped generators' map condition
@@ -42,15 +42,8 @@ SPACING = 0.75                    # the generators' keyframe spacing (0.5 m) × 
 
 def training_units(scenes: list[Path], work: Path) -> list[RenderUnit]:
     """One training tour per scene, as the generation pipeline plans it."""
-    units = []
-    for path in scenes:
-        scene = load_recipe(path)
-        seed = scene.seed + TRAIN_SEED_OFFSET
-        world = build_world(variant_recipe(scene, seed, "as-is"))
-        regions = [r.id for r in world.plan.regions]
-        units.append(RenderUnit(str(path), seed, "as-is", tour(world, GeodesicOracle(world.free), regions, regions[0]),
-                                CONDITION, CONDITION_SEED, CONDITION_SEED, SPACING, str(work / f"{scene.name}-train")))
-    return units
+    return [training_unit(str(path), scene, CONDITION, CONDITION_SEED, SPACING, work / f"{scene.name}-train")
+            for path, scene in ((p, load_recipe(p)) for p in scenes)]
 
 
 def training_data(folders: list[Path]) -> TrainingData:

@@ -28,7 +28,7 @@ from topobench_sim.ambiguity.window import frame_poses, pairwise_distance
 from topobench_sim.errors import InputError
 from topobench_sim.executor import Executor
 from topobench_sim.extras import require
-from topobench_sim.generate.recipe import GeneratorRecipe, default_bands, load_generator, matched_recipe
+from topobench_sim.generate.recipe import ConditionSpec, GeneratorRecipe, default_bands, load_generator, matched_recipe
 from topobench_sim.generate.units import RenderUnit, environment, run_units, tour, variant_recipe
 from topobench_sim.io.atomic import remove_stale_temporaries, write_json_atomic, write_text_atomic
 from topobench_sim.io.generation_report import GenerationReport, write_generation_report
@@ -39,7 +39,7 @@ from topobench_sim.io.traversal import read_frames
 from topobench_sim.records import CASE_TYPES, ROLES, Case, SeqRef, Split, SplitParams
 from topobench_sim.routes.motion import platform_cameras
 from topobench_sim.routes.storeys import storey_tour
-from topobench_sim.world import GeodesicOracle, load_recipe
+from topobench_sim.world import GeodesicOracle, SceneRecipe, load_recipe
 from topobench_sim.world.storey_geodesic import route_oracle
 from topobench_sim.world.storeys import build_building, storey_grid
 
@@ -463,14 +463,20 @@ def _judge_env(recipe: GeneratorRecipe, p: _Plan, model, out: Path, window_plan:
     return j
 
 
+def training_unit(path: str, scene: SceneRecipe, condition: ConditionSpec, seed: int, spacing: float,
+                  out: Path) -> RenderUnit:
+    """The training tour of a scene: every region of its training world (the scene at another seed, a
+    building storey by storey), under `condition` with `seed` for its draws, keyframed every `spacing` m.
+    Training traversals are never evaluated; FabMap's shipped codebook is learned from these too."""
+    regions, _, _, tour_of = _world_tours(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
+    return RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is", tour_of(regions, regions[0]), condition,
+                      seed, seed, spacing, str(out))
+
+
 def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Executor, progress: bool) -> list[Path]:
     """A tour of every region of a training world per scene (the scene with another seed), never evaluated."""
-    units = []
-    for path, scene in scenes:
-        regions, _, _, tour_of = _world_tours(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
-        units.append(RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is", tour_of(regions, regions[0]),
-                                recipe.map_condition, recipe.seed, recipe.seed, recipe.spacing * 1.5,
-                                str(out / "training" / "traversals" / f"{scene.name}-train")))
+    units = [training_unit(path, scene, recipe.map_condition, recipe.seed, recipe.spacing * 1.5,
+                           out / "training" / "traversals" / f"{scene.name}-train") for path, scene in scenes]
     run_units(units, executor, progress, "render training")
     return [Path(u.out) for u in units]
 
