@@ -25,6 +25,9 @@ def main() -> int:
     ap.add_argument("b", type=Path, help="the other")
     args = ap.parse_args()
     a, b = args.a, args.b
+    for folder in (a, b):
+        if not folder.is_dir():
+            ap.error(f"{folder}: not a folder")
     fa, fb = files(a), files(b)
     problems = [f"only in {a}: {k}" for k in sorted(set(fa) - set(fb))]
     problems += [f"only in {b}: {k}" for k in sorted(set(fb) - set(fa))]

@@ -1,11 +1,11 @@
 """Make FAB-MAP's default codebook (src/topobench_sim/mappers/data/fabmap-orb-default.npz and its
 .json manifest), which `FabMap.fit(None)` uses on splits without training traversals.
 
-It renders the training tour of every shipped scene (scenes/*.yaml) exactly as `topobench
-generate` renders a split's training traversals (`generate.pipeline.training_unit`: the world at the
-scene's seed + TRAIN_SEED_OFFSET, a tour of all its regions, storey by storey in a building, the map
-condition, condition seed 0) and learns the codebook from them with `FabMap.learn`, the code path of
-`FabMap.fit`. Same inputs, same bytes: the .npz has fixed timestamps and order, so a re-run with the
+It renders the training tour of every scene of the full benchmark (the topobench-sim generator's)
+exactly as `topobench generate` renders a split's training traversals (`generate.pipeline.training_unit`:
+the world at the scene's seed + TRAIN_SEED_OFFSET, a tour of all its regions, storey by storey in a
+building, the map condition), with 0 for the seed of its draws where a split uses its recipe's, and
+learns the codebook from them with `FabMap.learn`, the code path of `FabMap.fit`. Same inputs, same bytes: the .npz has fixed timestamps and order, so a re-run with the
 same renderer reproduces it (the manifest's sha256 says which file `fit` accepts; docs/baselines.md).
 Our own renders: CC0-1.0.
 
@@ -25,7 +25,7 @@ from pathlib import Path
 import cv2
 
 from topobench_sim.generate.pipeline import TRAIN_SEED_OFFSET, training_unit
-from topobench_sim.generate.recipe import ConditionSpec
+from topobench_sim.generate.recipe import ConditionSpec, load_generator
 from topobench_sim.generate.units import RenderUnit, run_unit
 from topobench_sim.io.descriptors import image_sha256
 from topobench_sim.io.traversal import read_frames
@@ -53,8 +53,9 @@ def training_data(folders: list[Path]) -> TrainingData:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
-    ap.add_argument("--scenes", nargs="*", type=Path, default=sorted((ROOT / "scenes").glob("*.yaml")))
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenes", nargs="*", type=Path, default=sorted(load_generator("topobench-sim").scenes),
+                    help="scene recipes (default: the full benchmark's, topobench-sim's)")
     ap.add_argument("--work", type=Path, help="keep the rendered traversals here (re-used when present)")
     ap.add_argument("--out", type=Path, default=ROOT / "src/topobench_sim/mappers/data" / DEFAULT_CODEBOOK)
     args = ap.parse_args()

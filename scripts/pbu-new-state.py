@@ -66,6 +66,8 @@ def main() -> None:
     ap.add_argument("variants", help="comma-separated RULE:VALUE, RULE one of " + ", ".join(RULES))
     ap.add_argument("jobs", type=int, nargs="?", default=1, help="local processes (default 1)")
     args = ap.parse_args()
+    if args.jobs < 1:
+        ap.error(f"jobs: {args.jobs} is not a number of processes (1 or more)")
     specs = [x.split(":") for x in args.variants.split(",")]
     if any(len(x) != 2 or x[0] not in RULES for x in specs):
         ap.error(f"variants: {args.variants!r} is not RULE:VALUE,… with RULE one of {', '.join(RULES)}")

@@ -120,19 +120,20 @@ def _overlay(img: np.ndarray, n: int, seed: int) -> np.ndarray:
 def test_fabmap_location_prior_keeps_a_revisit_on_track(fabmap_view):
     # The robot revisits places 3, 4, 5 and then sees place 6, which has changed since it was mapped
     # (6 new rectangles); place 10 elsewhere is a look-alike of what it sees, closer in appearance
-    # (3 new rectangles). A flat prior jumps to the look-alike; the location prior keeps the robot on
-    # the stretch it is driving (place 6, or place 5 one step behind it). The codebook is learned here,
-    # so the test does not hang on the shipped one's words.
+    # (3 new rectangles). A flat prior jumps to the look-alike; the location prior, which expects the
+    # next place, stays on track; a prior that expects the robot to move backwards does not. The
+    # codebook is learned here, so the test does not hang on the shipped one's words; τ is low, so
+    # every keyframe's best place is emitted.
     train, places = fabmap_view
     fm, _ = _fab_view(train, places, [])
     places = list(places)
     seen = places[6]
     places[6], places[10] = _overlay(seen, 6, 77), _overlay(seen, 3, 78)
     view = make_view(np.eye(12, 40), np.eye(4, 40), images=places + [places[3], places[4], places[5], seen])
-    tau = np.array([0.5])
+    tau = np.array([0.05])
     assert replace(fm, motion=()).run(view, tau).per_frame[0].tolist() == [3, 4, 5, 10]
-    kept = fm.run(view, tau).per_frame[0].tolist()
-    assert kept[:3] == [3, 4, 5] and kept[3] in (5, 6)
+    assert fm.run(view, tau).per_frame[0].tolist() == [3, 4, 5, 6]
+    assert replace(fm, motion=(1.0, 0, 0, 0, 0, 0)).run(view, tau).per_frame[0].tolist()[3] != 6
 
 
 def test_fabmap_says_new_place_on_unseen_words(fabmap_view):
