@@ -156,3 +156,16 @@ def test_reading_back_colour_alone_gives_the_bytes_of_pyrenders_full_read_back()
     with_depth, depths = r.render(poses, depth=True)  # pyrender's own read-back: colour and depth
     assert all(a.tobytes() == b.tobytes() for a, b in zip(colour_only, with_depth, strict=True))
     assert all(d.shape == a.shape[:2] and (d > 0).any() for d, a in zip(depths, with_depth))
+
+
+def test_a_procedural_night_is_lit_by_its_lamps():
+    """The procedural style hands pyrender the preset's ambient and moon unbaked: at night they are
+    about a thousandth of the day's, as what the catalog style bakes is (docs/worlds.md, "The outdoors"),
+    and the lamps are left to light the rooms."""
+    world = _tiny()
+    cam = camera_model(world.recipe.camera)
+    day, night = (PyrenderRenderer(world, Condition(h), cam) for h in ("day", "night"))
+    assert np.mean(night.scene.ambient_light) / np.mean(day.scene.ambient_light) < 5e-3
+    sun = {r: next(iter(r.scene.get_nodes(name="sun"))).light.intensity for r in (day, night)}
+    assert sun[night] / sun[day] < 5e-3
+    assert night.lamps and night.lamps[0].light.intensity > day.lamps[0].light.intensity
