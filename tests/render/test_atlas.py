@@ -160,7 +160,7 @@ def test_reading_back_colour_alone_gives_the_bytes_of_pyrenders_full_read_back()
 
 def test_a_procedural_night_is_lit_by_its_lamps():
     """The procedural style hands pyrender the preset's ambient and moon unbaked: at night they are
-    about a thousandth of the day's, as what the catalog style bakes is (docs/worlds.md, "The outdoors"),
+    a few thousandths of the day's, as what the catalog style bakes is (docs/worlds.md, "The outdoors"),
     and the lamps are left to light the rooms."""
     world = _tiny()
     cam = camera_model(world.recipe.camera)
