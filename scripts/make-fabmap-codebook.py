@@ -5,9 +5,9 @@ It renders the training tour of every scene of the full benchmark (the topobench
 exactly as `topobench generate` renders a split's training traversals (`generate.pipeline.training_unit`:
 the world at the scene's seed + TRAIN_SEED_OFFSET, a tour of all its regions, storey by storey in a
 building, the map condition), with 0 for the seed of its draws where a split uses its recipe's, and
-learns the codebook from them with `FabMap.learn`, the code path of `FabMap.fit`. Same inputs, same bytes: the .npz has fixed timestamps and order, so a re-run with the
-same renderer reproduces it (the manifest's sha256 says which file `fit` accepts; docs/baselines.md).
-Our own renders: CC0-1.0.
+learns the codebook from them with `FabMap.learn`, the code path of `FabMap.fit`. Same inputs, same
+bytes: the .npz has fixed timestamps and order, so a re-run with the same renderer reproduces it (the
+manifest's sha256 says which file `fit` accepts; docs/baselines.md). Our own renders: CC0-1.0.
 
 Run: .venv/bin/python scripts/make-fabmap-codebook.py [--work DIR] [--out FILE.npz]
 """
@@ -42,8 +42,9 @@ SPACING = 0.75                    # the generators' keyframe spacing (0.5 m) × 
 
 def training_units(scenes: list[Path], work: Path) -> list[RenderUnit]:
     """One training tour per scene, as the generation pipeline plans it."""
-    return [training_unit(str(path), scene, CONDITION, CONDITION_SEED, SPACING, work / f"{scene.name}-train")
-            for path, scene in ((p, load_recipe(p)) for p in scenes)]
+    recipes = [(str(path), load_recipe(path)) for path in scenes]
+    return [training_unit(path, scene, CONDITION, CONDITION_SEED, SPACING, work / f"{scene.name}-train")
+            for path, scene in recipes]
 
 
 def training_data(folders: list[Path]) -> TrainingData:

@@ -98,9 +98,9 @@ def test_a_dimmer_condition_dims_the_lamps_too():
 
 def test_at_night_the_outdoors_is_a_thousandth_of_the_days():
     """Street-lit paving against the daylit outdoors (docs/worlds.md, "The outdoors"): about 10⁻³ in
-    linear light, where a moonlit sky would give 0.05 — seen through the windows,
-    and as the light the windows let in: at night a room is lit by its lamps. Read through the
-    lighting a render uses (a condition's resolved lighting)."""
+    linear light, where a moonlit sky would give 0.05 — seen through the windows, and as the light the
+    windows let in: at night a room is lit by its lamps. Read through the lighting a render uses (a
+    condition's resolved lighting)."""
     from topobench_sim.render.bake import GAMMA, Terms, outdoor_colours
     from topobench_sim.world import Condition
 

@@ -468,9 +468,9 @@ def training_unit(path: str, scene: SceneRecipe, condition: ConditionSpec, seed:
     """The training tour of a scene: every region of its training world (the scene at another seed, a
     building storey by storey), under `condition` with `seed` for its draws, keyframed every `spacing` m.
     Training traversals are never evaluated; FabMap's shipped codebook is learned from these too."""
-    regions, _, _, tour_of = _world_tours(variant_recipe(scene, scene.seed + TRAIN_SEED_OFFSET, "as-is"))
-    return RenderUnit(path, scene.seed + TRAIN_SEED_OFFSET, "as-is", tour_of(regions, regions[0]), condition,
-                      seed, seed, spacing, str(out))
+    world_seed = scene.seed + TRAIN_SEED_OFFSET
+    regions, _, _, tour_of = _world_tours(variant_recipe(scene, world_seed, "as-is"))
+    return RenderUnit(path, world_seed, "as-is", tour_of(regions, regions[0]), condition, seed, seed, spacing, str(out))
 
 
 def _render_training(recipe: GeneratorRecipe, scenes, out: Path, executor: Executor, progress: bool) -> list[Path]:

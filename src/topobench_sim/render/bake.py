@@ -217,8 +217,7 @@ def outdoor_colours(batches: dict[str, MeshBatch], light: Lighting, exposure: fl
     at night the outdoors is all but dark)."""
     el = math.radians(light.sun_elevation_deg)
     sky = np.array(light.sun_colour) * light.sun_intensity * 0.75 + np.array(light.ambient) * 0.8
-    ground = (np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0)
-              + sky * 0.3)
+    ground = np.array(light.sun_colour) * light.sun_intensity * K_SUN * max(math.sin(el), 0.0) + sky * 0.3
     out = {}
     for n, b in batches.items():
         rgb = sky if n == "sky" else ground
